@@ -15,13 +15,21 @@ from collections.abc import Iterator
 __all__ = ["single_thread_blas"]
 
 
+_CONTROLLER: list = []  # threadpoolctl's controller, made once (finding the libraries takes ~1 ms)
+
+
 @contextlib.contextmanager
 def single_thread_blas() -> Iterator[None]:
     """Limit BLAS/LAPACK to one thread inside the block (no-op without threadpoolctl)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - threadpoolctl is a dependency
-        yield
-        return
-    with threadpool_limits(limits=1, user_api="blas"):
+    if not _CONTROLLER:
+        try:
+            from threadpoolctl import ThreadpoolController
+        except ImportError:  # pragma: no cover - threadpoolctl is a dependency
+            yield
+            return
+        import numpy  # noqa: F401  (load both BLAS libraries before they are looked up)
+        import scipy.linalg  # noqa: F401
+
+        _CONTROLLER.append(ThreadpoolController())
+    with _CONTROLLER[0].limit(limits=1, user_api="blas"):
         yield

@@ -43,11 +43,27 @@ _PHI_TERMS = 12  # 0.1^12 / 12! << 1e-17
 
 
 @njit(cache=True)
+def _cabs(z: complex) -> float:
+    """|z| by sqrt(re^2 + im^2) (libm's hypot is several times slower), hypot where the
+    squares could over- or underflow."""
+    s = z.real * z.real + z.imag * z.imag
+    if 1e-290 < s < 1e290:
+        return math.sqrt(s)
+    return abs(z)
+
+
+@njit(cache=True)
+def _small(x: complex) -> bool:
+    """|x| < _PHI_SERIES without a square root."""
+    return x.real * x.real + x.imag * x.imag < _PHI_SERIES * _PHI_SERIES
+
+
+@njit(cache=True)
 def _phi(lam: complex, tau: float):
     """(e^x, tau phi1(x), tau^2 phi2(x)) for x = lam tau, phi1 = (e^x - 1)/x,
     phi2 = (e^x - 1 - x)/x^2; series for |x| < 0.1 (no cancellation)."""
     x = lam * tau
-    if abs(x) < _PHI_SERIES:
+    if _small(x):
         # Horner: phi1 = sum x^k/(k+1)!, phi2 = sum x^k/(k+2)!
         p1 = _INV_FACT[_PHI_TERMS + 1] + 0.0j
         p2 = _INV_FACT[_PHI_TERMS + 2] + 0.0j
@@ -65,7 +81,7 @@ def _direct(lam, z, g0, g1, tau, nm, out):
     for j in range(nm):
         if g1[j] == 0.0:
             x = lam[j] * tau
-            if abs(x) < _PHI_SERIES:
+            if _small(x):
                 p1 = _INV_FACT[_PHI_TERMS + 1] + 0.0j
                 for k in range(_PHI_TERMS - 1, -1, -1):
                     p1 = p1 * x + _INV_FACT[k + 1]
@@ -118,7 +134,7 @@ def _bounds(asm, alam, z2, grow, nm, e):
     m3 = 0.0
     m4 = 0.0
     for j in range(nm):
-        a = asm[e, j] * abs(z2[j]) * grow[j]
+        a = asm[e, j] * _cabs(z2[j]) * grow[j]
         m2 += a
         a = a * alam[j]
         m3 += a
@@ -126,57 +142,89 @@ def _bounds(asm, alam, z2, grow, nm, e):
     return m2, m3, m4
 
 
+_NUDGE = 0.05  # max |lam| |d tau| for propagating from the last evaluated state by series
+
+
 @njit(cache=True)
-def _scalar(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, deriv, ztmp):
-    """s_e (deriv 0), s_e' (1) or s_e'' (2) at tau from the anchor z (direct evaluation)."""
-    _direct(lam, z, g0, g1, tau, nm, ztmp)
-    acc = 0.0
+def _nudge(lam, z, g0, g1, tau, delta, nm, xmax, out):
+    """out = z(tau + delta) from z at tau (forcing g0 + g1 tau' from the anchor), exactly
+    up to rounding, by the series of e^x, phi1, phi2 (x = lam delta, |x| <= xmax <= _NUDGE),
+    with as many terms as xmax needs (3 for Newton corrections of 1e-4)."""
+    m = 1
+    term = xmax
+    while term > 1e-18 and m < 16:
+        m += 1
+        term = term * xmax / m
     for j in range(nm):
-        zz = ztmp[j]
-        if deriv >= 1:
-            zz = lam[j] * zz + g0[j] + g1[j] * tau
-        if deriv >= 2:
-            zz = lam[j] * zz + g1[j]
-        acc += (sm[e, j] * zz).real
-    if deriv <= 1:
-        for c in range(d_s.shape[1]):
-            if deriv == 0:
-                acc += d_s[e, c] * (w0[c] + w1[c] * tau)
-            else:
-                acc += d_s[e, c] * w1[c]
-    return acc
+        x = lam[j] * delta
+        p1 = _INV_FACT[m + 1] + 0.0j
+        for k in range(m - 1, -1, -1):
+            p1 = p1 * x + _INV_FACT[k + 1]
+        f0 = g0[j] + g1[j] * tau
+        if g1[j] == 0.0:
+            out[j] = z[j] + x * p1 * z[j] + delta * p1 * f0
+        else:
+            p2 = _INV_FACT[m + 2] + 0.0j
+            for k in range(m - 1, -1, -1):
+                p2 = p2 * x + _INV_FACT[k + 2]
+            out[j] = z[j] + x * p1 * z[j] + delta * p1 * f0 + delta * delta * p2 * g1[j]
 
 
 @njit(cache=True)
-def _eval2(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, deriv, ztmp):
-    """(s_e^(deriv), s_e^(deriv+1)) at tau from the anchor z, deriv 0 or 1 (one exact
-    propagation)."""
-    _direct(lam, z, g0, g1, tau, nm, ztmp)
+def _state_at(lam, z0, g0, g1, tau, nm, rz, rt):
+    """rz[0] = z(tau) of the step anchored at z0, rt[0] = tau. From the last state
+    (rz[0] at rt[0], rt[0] >= 0) by :func:`_nudge` where rt[1] |tau - rt[0]| < _NUDGE
+    (rt[1] = max |lam|): Newton's corrections and the switch point after the last Newton
+    step cost no exponentials; otherwise exactly from the anchor."""
+    d = tau - rt[0]
+    xmax = rt[1] * abs(d)
+    if rt[0] >= 0.0 and xmax < _NUDGE:
+        if d != 0.0:
+            _nudge(lam, rz[0], g0, g1, rt[0], d, nm, xmax, rz[1])
+            for j in range(nm):
+                rz[0, j] = rz[1, j]
+    else:
+        _direct(lam, z0, g0, g1, tau, nm, rz[0])
+    rt[0] = tau
+
+
+@njit(cache=True)
+def _derivs(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, deriv):
+    """(s_e^(deriv), s_e^(deriv+1), s_e^(deriv+2)) at tau from the modal state z at tau,
+    deriv 0 or 1."""
     v0 = 0.0
     v1 = 0.0
+    v2 = 0.0
     for j in range(nm):
-        zd = lam[j] * ztmp[j] + g0[j] + g1[j] * tau
+        zd = lam[j] * z[j] + g0[j] + g1[j] * tau
+        zdd = lam[j] * zd + g1[j]
         if deriv == 0:
-            v0 += (sm[e, j] * ztmp[j]).real
+            v0 += (sm[e, j] * z[j]).real
             v1 += (sm[e, j] * zd).real
+            v2 += (sm[e, j] * zdd).real
         else:
             v0 += (sm[e, j] * zd).real
-            v1 += (sm[e, j] * (lam[j] * zd + g1[j])).real
+            v1 += (sm[e, j] * zdd).real
+            v2 += (sm[e, j] * (lam[j] * zdd)).real
     for c in range(d_s.shape[1]):
         if deriv == 0:
             v0 += d_s[e, c] * (w0[c] + w1[c] * tau)
             v1 += d_s[e, c] * w1[c]
         else:
             v0 += d_s[e, c] * w1[c]
-    return v0, v1
+    return v0, v1, v2
 
 
 @njit(cache=True)
 def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa, fb,
-          xtol, ztmp, counter, start=-1.0):
+          xtol, rz, rt, counter, start=-1.0):
     """Root of f(tau) = sign * (s_e^(deriv)(tau) - bound) in [a, b], f(a) f(b) <= 0: Newton
     with the exact derivative, safeguarded by the bracket (bisection when a Newton step
-    leaves it), to xtol. f is evaluated exactly from the anchor z0 (tau from the anchor)."""
+    leaves it), to xtol. f is evaluated on the exact solution of the step anchored at z0
+    (tau from the anchor; :func:`_state_at`, which leaves the last state in rz[0], rt[0]).
+
+    Newton's error after a step d from tau is |f''/(2 f')| d^2 to leading order; once that
+    is below xtol / 4 the new point is returned without evaluating f there again."""
     if fa == 0.0:
         return a
     if fb == 0.0:
@@ -186,7 +234,8 @@ def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa,
     if not (a < tau < b):
         tau = 0.5 * (a + b)
     for _ in range(100):
-        v, dv = _eval2(sm, lam, z0, g0, g1, tau, d_s, w0, w1, nm, e, deriv, ztmp)
+        _state_at(lam, z0, g0, g1, tau, nm, rz, rt)
+        v, dv, d2v = _derivs(sm, lam, rz[0], g0, g1, tau, d_s, w0, w1, nm, e, deriv)
         counter[0] += 1
         f = sign * (v - bound)
         df = sign * dv
@@ -196,10 +245,15 @@ def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa,
             lo, flo = tau, f
         else:
             hi = tau
-        nxt = tau - f / df if df != 0.0 else 0.5 * (lo + hi)
+        newton = df != 0.0
+        nxt = tau - f / df if newton else 0.5 * (lo + hi)
         if not (lo < nxt < hi):
             nxt = 0.5 * (lo + hi)
-        if abs(nxt - tau) <= xtol or hi - lo <= xtol:
+            newton = False
+        step = abs(nxt - tau)
+        if step <= xtol or hi - lo <= xtol:
+            return nxt
+        if newton and abs(0.5 * d2v / dv) * step * step <= 0.25 * xtol:
             return nxt
         tau = nxt
     return tau
@@ -207,7 +261,7 @@ def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa,
 
 @njit(cache=True)
 def _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a, b, fa, fb,
-                   f1a, f1b, xtol, ztmp, counter):
+                   f1a, f1b, xtol, rz, rt, counter):
     """First time f = sign (s_e - bound) reaches 0 in [a, b] with f(a) > 0 > f(b) (f
     monotone there); f1a, f1b: f' at the ends, for the starting point (the root of the
     cubic Hermite interpolant, O(h^4) accurate, so that Newton needs one or two steps)."""
@@ -233,28 +287,53 @@ def _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a, b, f
             break
         u = un
     r = _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, 0, sign, bound, a, b, fa, fb, xtol,
-              ztmp, counter, a + u * h)
+              rz, rt, counter, a + u * h)
     return r
 
 
 @njit(cache=True)
+def _signal_e(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, z2):
+    """(s_e, s_e', s_e'') at tau from the modal state z at tau; z2 = z'' (modal)."""
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    for j in range(nm):
+        zd = lam[j] * z[j] + g0[j] + g1[j] * tau
+        zdd = lam[j] * zd + g1[j]
+        z2[j] = zdd
+        a0 += (sm[e, j] * z[j]).real
+        a1 += (sm[e, j] * zd).real
+        a2 += (sm[e, j] * zdd).real
+    dw0 = 0.0
+    dw1 = 0.0
+    for c in range(d_s.shape[1]):
+        dw0 += d_s[e, c] * (w0[c] + w1[c] * tau)
+        dw1 += d_s[e, c] * w1[c]
+    return a0 + dw0, a1 + dw1, a2
+
+
+@njit(cache=True)
 def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1, nm, e,
-            sign, bound, tol, tau_a, za, h, level, xtol, stack_t, stack_h, stack_l, stack_d,
-            stack_z, zi, zb, zr, z2a, z2b, grow, sv, s1v, s2v, counter):
+            sign, bound, tol, tau_a, za, z2_top, f_top, h, level, xtol, stack_t, stack_h,
+            stack_l, stack_d, stack_z, stack_z2, stack_f, zm, rz, rt, z2m, grow, counter):
     """First crossing of f = sign (s_e - bound) below -tol in [tau_a, tau_a + h], or -1.
 
     Certified bisection (see the module docstring of simulate.py): an interval is free of
     crossings when min(f_a, f_b) - h^2/8 max|f''| > -tol, or when f' has one sign; where
-    f'' has one sign f has at most one extremum, located exactly. ``za`` is the state at
-    tau_a (modal; tau measured from the anchor z0 of the step); ``level`` the ladder level
-    of h (-1: not on the ladder)."""
-    ne = sm.shape[0]
+    f'' has one sign f has at most one extremum, located exactly. ``za`` and ``z2_top`` are
+    the state and its second derivative at tau_a (modal; tau measured from the anchor z0 of
+    the step), ``f_top`` = (f, f', f'') at both ends, as the march found them; ``level`` the
+    ladder level of h (-1: not on the ladder). Every node of the bisection carries the
+    values at its ends, so each bisection costs one evaluation (at the midpoint)."""
     stack_t[0] = tau_a
     stack_h[0] = h
     stack_l[0] = level
     stack_d[0] = 0
     for j in range(nm):
         stack_z[0, j] = za[j]
+        stack_z2[0, j] = z2_top[j]
+    for i in range(6):
+        stack_f[0, i] = f_top[i]
     top = 1
     while top > 0:
         top -= 1
@@ -262,29 +341,21 @@ def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1,
         hh = stack_h[top]
         lev = stack_l[top]
         depth = stack_d[top]
-        for j in range(nm):
-            zi[j] = stack_z[top, j]
+        fa = stack_f[top, 0]
+        f1a = stack_f[top, 1]
+        f2a = stack_f[top, 2]
+        fb = stack_f[top, 3]
+        f1b = stack_f[top, 4]
+        f2b = stack_f[top, 5]
         b = a + hh
         if lev >= 0:
-            _ladder_step(el_l[lev], p1_l[lev], p2_l[lev], zi, g0, g1, a, nm, zb)
             for j in range(nm):
                 grow[j] = gr_l[lev, j]
         else:
             for j in range(nm):
-                e_, p1, p2 = _phi(lam[j], hh)
-                zb[j] = e_ * zi[j] + p1 * (g0[j] + g1[j] * a) + p2 * g1[j]
                 gv = math.exp(min(lam[j].real * hh, 700.0))
                 grow[j] = gv if gv > 1.0 else 1.0
-        _signals(sm, lam, zi, g0, g1, a, d_s, w0, w1, nm, ne, sv, s1v, s2v, z2a)
-        fa = sign * (sv[e] - bound)
-        f1a = sign * s1v[e]
-        f2a = sign * s2v[e]
-        _signals(sm, lam, zb, g0, g1, b, d_s, w0, w1, nm, ne, sv, s1v, s2v, z2b)
-        fb = sign * (sv[e] - bound)
-        f1b = sign * s1v[e]
-        f2b = sign * s2v[e]
-        counter[0] += 2
-        m2, m3, m4 = _bounds(asm, alam, z2a, grow, nm, e)
+        m2, m3, m4 = _bounds(asm, alam, stack_z2[top], grow, nm, e)
         q = hh * hh * _C0
         fmin = fa if fa < fb else fb
         if fmin - q * m2 > -tol:
@@ -296,54 +367,76 @@ def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1,
             else:
                 # one extremum: the root of f' in (a, b), on the exact solution
                 tx = _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, 1, sign, 0.0, a, b,
-                           f1a, f1b, xtol, zr, counter)
-                fx = sign * (_scalar(sm, lam, z0, g0, g1, tx, d_s, w0, w1, nm, e, 0, zr)
+                           f1a, f1b, xtol, rz, rt, counter)
+                _state_at(lam, z0, g0, g1, tx, nm, rz, rt)
+                fx = sign * (_derivs(sm, lam, rz[0], g0, g1, tx, d_s, w0, w1, nm, e, 0)[0]
                              - bound)
                 counter[0] += 1
                 if f2a > 0.0:  # minimum at tx
                     if fx < -tol:
                         return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
-                                              bound, a, tx, fa, fx, f1a, 0.0, xtol, zr,
+                                              bound, a, tx, fa, fx, f1a, 0.0, xtol, rz, rt,
                                               counter)
                     continue
                 if fb < -tol:  # maximum at tx, f decreasing after it
                     return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
-                                          bound, tx, b, fx, fb, 0.0, f1b, xtol, zr, counter)
+                                          bound, tx, b, fx, fb, 0.0, f1b, xtol, rz, rt, counter)
                 continue
         if monotone:
             if fb < -tol:
                 return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
-                                      a, b, fa, fb, f1a, f1b, xtol, zr, counter)
+                                      a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter)
             continue
         if hh <= xtol or depth >= MAX_DEPTH:
             # unresolvable (degenerate tangency): decide on the end values
             if fb < -tol:
                 return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
-                                      a, b, fa, fb, f1a, f1b, xtol, zr, counter)
+                                      a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter)
             continue
-        # bisect: the right half goes on the stack first so the left half is examined first
+        # bisect at the midpoint (one evaluation); the right half goes on the stack first
+        # so the left half is examined first
         half = 0.5 * hh
         nl = lev - 1 if lev > 0 else -1
+        za_ = stack_z[top]
         if nl >= 0:
-            _ladder_step(el_l[nl], p1_l[nl], p2_l[nl], zi, g0, g1, a, nm, zb)
+            _ladder_step(el_l[nl], p1_l[nl], p2_l[nl], za_, g0, g1, a, nm, zm)
         else:
             for j in range(nm):
                 e_, p1, p2 = _phi(lam[j], half)
-                zb[j] = e_ * zi[j] + p1 * (g0[j] + g1[j] * a) + p2 * g1[j]
-        stack_t[top] = a + half
-        stack_h[top] = half
-        stack_l[top] = nl
-        stack_d[top] = depth + 1
+                zm[j] = e_ * za_[j] + p1 * (g0[j] + g1[j] * a) + p2 * g1[j]
+        sm_, s1m, s2m = _signal_e(sm, lam, zm, g0, g1, a + half, d_s, w0, w1, nm, e, z2m)
+        counter[0] += 1
+        fm = sign * (sm_ - bound)
+        f1m = sign * s1m
+        f2m = sign * s2m
+        # right child [mid, b] replaces the node; left child [a, mid] above it
+        right = top
+        left = top + 1
         for j in range(nm):
-            stack_z[top, j] = zb[j]
-        top += 1
-        stack_t[top] = a
-        stack_h[top] = half
-        stack_l[top] = nl
-        stack_d[top] = depth + 1
+            stack_z[left, j] = za_[j]
+            stack_z2[left, j] = stack_z2[right, j]
         for j in range(nm):
-            stack_z[top, j] = zi[j]
-        top += 1
+            stack_z[right, j] = zm[j]
+            stack_z2[right, j] = z2m[j]
+        stack_t[right] = a + half
+        stack_h[right] = half
+        stack_l[right] = nl
+        stack_d[right] = depth + 1
+        stack_f[right, 0] = fm
+        stack_f[right, 1] = f1m
+        stack_f[right, 2] = f2m
+        # (b-values of the right child stay in place)
+        stack_t[left] = a
+        stack_h[left] = half
+        stack_l[left] = nl
+        stack_d[left] = depth + 1
+        stack_f[left, 0] = fa
+        stack_f[left, 1] = f1a
+        stack_f[left, 2] = f2a
+        stack_f[left, 3] = fm
+        stack_f[left, 4] = f1m
+        stack_f[left, 5] = f2m
+        top += 2
     return -1.0
 
 
@@ -425,7 +518,7 @@ def run(
     # regions (slot-indexed)
     nm_r, lam_r, sm_r, cm_r, gw_r, gb_r, vf_r, vt_re, vt_im, wt_re, wt_im, dy_r, ey_r, kk_r,
     u0_r, h0_r, sig_r,
-    el_r, p1_r, p2_r, gr_r, es_r, p1s_r, p2s_r, vmax_r, asm_r, alam_r,
+    el_r, p1_r, p2_r, gr_r, es_r, p1s_r, p2s_r, vmax_r, asm_r, alam_r, soa,
     # elements
     d_s, bps, nreg, stride, slot_of_code, bp_scale,
     # signals
@@ -483,13 +576,17 @@ def run(
     stack_h = np.zeros(MAX_DEPTH + 8)
     stack_l = np.zeros(MAX_DEPTH + 8, dtype=np.int64)
     stack_z = np.zeros((MAX_DEPTH + 8, nmax), dtype=np.complex128)
+    stack_z2 = np.zeros((MAX_DEPTH + 8, nmax), dtype=np.complex128)
+    stack_f = np.zeros((MAX_DEPTH + 8, 6))
+    f_top = np.zeros(6)
     stack_d = np.zeros(MAX_DEPTH + 8, dtype=np.int64)
     fail_e = np.zeros(2 * max(ne, 1), dtype=np.int64)
     fail_s = np.zeros(2 * max(ne, 1), dtype=np.int64)
-    zr = np.zeros(nmax, dtype=np.complex128)
-    rz2a = np.zeros(nmax, dtype=np.complex128)
+    rz = np.zeros((2, nmax), dtype=np.complex128)  # last exactly known state of the step
+    rt = np.zeros(2)  # its tau (-1: none), max |lam| of the region
     rz2b = np.zeros(nmax, dtype=np.complex128)
     rgrow = np.ones(nmax)
+    rec_w = np.zeros((SOA_ROWS, nmax))
 
     seg = istate[I_SEG]
     i_out = istate[I_OUT]
@@ -529,7 +626,7 @@ def run(
                 for e in range(ne):
                     amp = 0.0
                     for j in range(nm):
-                        amp += abs(sm[e, j]) * abs(z[j])
+                        amp += asm_r[r, e, j] * _cabs(z[j])
                     sc = amp
                     if abs(sv[e]) > sc:
                         sc = abs(sv[e])
@@ -572,6 +669,12 @@ def run(
         # ---- region data for this step
         alam = alam_r[r]
         asm = asm_r[r]
+        rt[0] = -1.0
+        amax = 0.0
+        for j in range(nm):
+            if alam[j] > amax:
+                amax = alam[j]
+        rt[1] = amax
         for j in range(nm):
             z0[j] = z[j]
         for e in range(ne):
@@ -668,13 +771,19 @@ def run(
                         bound = hi_b[e]
                         sign = -1.0
                     rlev = -1 if final else lev
-                    rt = _refine(sm, asm, lam, alam, el_r[r], p1_r[r], p2_r[r], gr_r[r], z0,
+                    f_top[0] = sign * (sa[e] - bound)
+                    f_top[1] = sign * s1a[e]
+                    f_top[2] = sign * s2a[e]
+                    f_top[3] = sign * (sb[e] - bound)
+                    f_top[4] = sign * s1b[e]
+                    f_top[5] = sign * s2b[e]
+                    t_hit = _refine(sm, asm, lam, alam, el_r[r], p1_r[r], p2_r[r], gr_r[r], z0,
                                  g0, g1, d_s, w0, w1, nm, e, sign, bound, tol[e], tau, zc,
-                                 hstep, rlev, xtol, stack_t, stack_h, stack_l, stack_d,
-                                 stack_z, ztmp, zs, zr, rz2a, rz2b, rgrow, sv, s1v, s2v,
+                                 z2a, f_top, hstep, rlev, xtol, stack_t, stack_h, stack_l,
+                                 stack_d, stack_z, stack_z2, stack_f, zs, rz, rt, rz2b, rgrow,
                                  counter)
-                    if rt >= 0.0 and (found_tau < 0.0 or rt < found_tau):
-                        found_tau = rt
+                    if t_hit >= 0.0 and (found_tau < 0.0 or t_hit < found_tau):
+                        found_tau = t_hit
                         found_e = e
                         found_side = -1 if side == 0 else 1
                 if found_tau >= 0.0:
@@ -716,25 +825,32 @@ def run(
             _direct(lam, z0, g0, g1, tau_k, nm, zs)
             _record(r, zs, g0, g1, w0, w1, tau_k, lam, nm, cm_r, sm_r, dy_r, ey_r, kk_r,
                     u0_r, d_s, vf_r, reg_idx, y_out, f_out, r_out, x_out, want_x, k0, ztmp, wv)
-            for k in range(k0 + 1, j_end):
-                tau_n = tt[k] - t_c
-                if uniform_dt > 0.0:
-                    for j in range(nm):
-                        zs[j] = (es_r[r, j] * zs[j] + p1s_r[r, j] * (g0[j] + g1[j] * tau_k)
-                                 + p2s_r[r, j] * g1[j])
-                else:
-                    _direct(lam, z0, g0, g1, tau_n, nm, zs)
-                tau_k = tau_n
-                _record(r, zs, g0, g1, w0, w1, tau_k, lam, nm, cm_r, sm_r, dy_r, ey_r, kk_r,
-                        u0_r, d_s, vf_r, reg_idx, y_out, f_out, r_out, x_out, want_x, k,
-                        ztmp, wv)
+            if uniform_dt > 0.0 and not want_x:
+                _record_uniform(r, zs, g0, g1, w0, w1, t_c, tt, k0 + 1, j_end, nm, soa,
+                                dy_r, ey_r, kk_r, u0_r, d_s, reg_idx, y_out, f_out, r_out,
+                                rec_w)
+            else:
+                for k in range(k0 + 1, j_end):
+                    tau_n = tt[k] - t_c
+                    if uniform_dt > 0.0:
+                        for j in range(nm):
+                            zs[j] = (es_r[r, j] * zs[j] + p1s_r[r, j] * (g0[j] + g1[j] * tau_k)
+                                     + p2s_r[r, j] * g1[j])
+                    else:
+                        _direct(lam, z0, g0, g1, tau_n, nm, zs)
+                    tau_k = tau_n
+                    _record(r, zs, g0, g1, w0, w1, tau_k, lam, nm, cm_r, sm_r, dy_r, ey_r,
+                            kk_r, u0_r, d_s, vf_r, reg_idx, y_out, f_out, r_out, x_out,
+                            want_x, k, ztmp, wv)
             i_out = j_end
-        # ---- advance
-        _direct(lam, z0, g0, g1, tau_end, nm, z)
+        # ---- advance (from the last Newton point where the switch was found)
+        _state_at(lam, z0, g0, g1, tau_end, nm, rz, rt)
+        for j in range(nm):
+            z[j] = rz[0, j]
         big = 0.0
         finite = True
         for j in range(nm):
-            a = abs(z[j])
+            a = _cabs(z[j])
             if not math.isfinite(a):
                 finite = False
             big += a * vmax_r[r, j]
@@ -810,3 +926,83 @@ def _record(r, zs, g0, g1, w0, w1, tau, lam, nm, cm_r, sm_r, dy_r, ey_r, kk_r, u
             for j in range(nm):
                 acc += (vf_r[r, i, j] * zs[j]).real
             x_out[k, i] = acc
+
+
+# rows of the ``soa`` region array (slot, row, mode): sampling propagators and output rows as
+# separate real and imaginary parts, so that the uniform-sampling loop vectorizes
+SOA_ES, SOA_P1, SOA_P2 = 0, 2, 4  # re, im pairs
+SOA_ROWS = 6  # then (re, im) of each output row, then of each element row
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _record_uniform(r, zs, g0, g1, w0, w1, t_c, tt, k_start, k_end, nm, soa, dy_r, ey_r,
+                    kk_r, u0_r, d_s, reg_idx, y_out, f_out, r_out, work):
+    """Outputs at the uniformly spaced samples k_start .. k_end - 1 of one step, from the modal
+    state ``zs`` at sample k_start - 1: z_{k+1} = e^{lam dt} z_k + dt phi1 (g0 + g1 tau_k)
+    + dt^2 phi2 g1 (tau_k from t_c), on real and imaginary parts held apart (vectorized;
+    the sums over modes may be reassociated, identically at every call)."""
+    q = w0.shape[0]
+    ny = y_out.shape[1]
+    ne = reg_idx.shape[0]
+    s = soa[r]
+    zr = work[0]
+    zi = work[1]
+    cr = work[2]  # constant forcing increment dt phi1 g0 + dt^2 phi2 g1
+    ci = work[3]
+    dr = work[4]  # ramp increment per unit tau: dt phi1 g1
+    di = work[5]
+    ramp = False
+    for j in range(nm):
+        zr[j] = zs[j].real
+        zi[j] = zs[j].imag
+        p1r = s[SOA_P1, j]
+        p1i = s[SOA_P1 + 1, j]
+        p2r = s[SOA_P2, j]
+        p2i = s[SOA_P2 + 1, j]
+        a0 = g0[j]
+        a1 = g1[j]
+        if a1 != 0.0:
+            ramp = True
+        cr[j] = p1r * a0.real - p1i * a0.imag + p2r * a1.real - p2i * a1.imag
+        ci[j] = p1r * a0.imag + p1i * a0.real + p2r * a1.imag + p2i * a1.real
+        dr[j] = p1r * a1.real - p1i * a1.imag
+        di[j] = p1r * a1.imag + p1i * a1.real
+    er = s[SOA_ES]
+    ei = s[SOA_ES + 1]
+    tau_k = tt[k_start - 1] - t_c
+    for k in range(k_start, k_end):
+        if ramp:
+            for j in range(nm):
+                a = er[j] * zr[j] - ei[j] * zi[j] + cr[j] + dr[j] * tau_k
+                b = er[j] * zi[j] + ei[j] * zr[j] + ci[j] + di[j] * tau_k
+                zr[j] = a
+                zi[j] = b
+        else:
+            for j in range(nm):
+                a = er[j] * zr[j] - ei[j] * zi[j] + cr[j]
+                b = er[j] * zi[j] + ei[j] * zr[j] + ci[j]
+                zr[j] = a
+                zi[j] = b
+        tau_k = tt[k] - t_c
+        for o in range(ny):
+            row_r = s[SOA_ROWS + 2 * o]
+            row_i = s[SOA_ROWS + 2 * o + 1]
+            acc = 0.0
+            for j in range(nm):
+                acc += row_r[j] * zr[j] - row_i[j] * zi[j]
+            acc += ey_r[r, o]
+            for c in range(q):
+                acc += dy_r[r, o, c] * (w0[c] + w1[c] * tau_k)
+            y_out[k, o] = acc
+        for e in range(ne):
+            row_r = s[SOA_ROWS + 2 * (ny + e)]
+            row_i = s[SOA_ROWS + 2 * (ny + e) + 1]
+            acc = 0.0
+            for j in range(nm):
+                acc += row_r[j] * zr[j] - row_i[j] * zi[j]
+            for c in range(q):
+                acc += d_s[e, c] * (w0[c] + w1[c] * tau_k)
+            f_out[k, e] = kk_r[r, e] * acc + u0_r[r, e]
+            r_out[k, e] = reg_idx[e]
+    for j in range(nm):
+        zs[j] = complex(zr[j], zi[j])

@@ -59,7 +59,7 @@ import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -84,10 +84,10 @@ _GROWTH_PER_STEP = 2.0  # max Re(lambda) * step: e^2 growth per step at most
 # results
 
 
-@dataclass(frozen=True)
-class Event:
+class Event(NamedTuple):
     """One switch: ``element`` (index into ``elements``) went from region ``from_region`` to
-    ``to_region`` at ``time`` (s)."""
+    ``to_region`` at ``time`` (s). (A named tuple: a long LCO run has tens of thousands of
+    switches, and these build ten times faster than frozen dataclasses.)"""
 
     time: float
     element: int
@@ -946,6 +946,8 @@ class _Slots:
         self.p1s = np.zeros((n_slots, n), dtype=c)
         self.p2s = np.zeros((n_slots, n), dtype=c)
         self.vmax = np.zeros((n_slots, n))
+        self.ny, self.ne = ny, ne
+        self.soa = np.zeros((n_slots, kr.SOA_ROWS + 2 * (ny + ne), n))
 
     def add(self, reg: _ModalRegion, span: float) -> int:
         """Store a modal region (complex-conjugate pairs folded); returns its slot."""
@@ -996,6 +998,13 @@ class _Slots:
             self.p1s[r, :m] = p1[:, 0]
             self.p2s[r, :m] = p2[:, 0]
         self.vmax[r, :m] = np.max(np.abs(vf), axis=0, initial=0.0)
+        soa = self.soa[r]
+        for row, val in ((self.kr.SOA_ES, self.es[r]), (self.kr.SOA_P1, self.p1s[r]),
+                         (self.kr.SOA_P2, self.p2s[r])):
+            soa[row], soa[row + 1] = val.real, val.imag
+        rows = np.concatenate([self.cm[r], self.sm[r, : self.ne]])
+        soa[self.kr.SOA_ROWS::2] = rows.real
+        soa[self.kr.SOA_ROWS + 1::2] = rows.imag
         return r
 
 
@@ -1083,7 +1092,7 @@ def _run_compiled(system, tt, x, els, signals, q, ext_cols, out_names, out_idx,
             slots.vf, slots.vt_re, slots.vt_im, slots.wt_re, slots.wt_im, slots.dy, slots.ey,
             slots.kk, slots.u0, slots.h0, slots.sig,
             slots.el, slots.p1, slots.p2, slots.gr, slots.es, slots.p1s, slots.p2s,
-            slots.vmax, np.abs(slots.sm[:, :max(ne, 1)]), np.abs(slots.lam),
+            slots.vmax, np.abs(slots.sm[:, :max(ne, 1)]), np.abs(slots.lam), slots.soa,
             np.ascontiguousarray(d_s, dtype=float), bps, nreg, stride,
             slot_of_code, bp_scale, seg_t, seg_w0, seg_w1, tt, float(dt or 0.0), y_out, f_out,
             r_out, x_out, bool(return_states), ev_t, ev_e, ev_from, ev_to, istate, fstate, xs,
@@ -1099,8 +1108,8 @@ def _run_compiled(system, tt, x, els, signals, q, ext_cols, out_names, out_idx,
         st, st_time = "diverged", float(fstate[0])
     elif status == kr.MAX_EVENTS:
         st, st_time = "max_events", float(fstate[0])
-    events = tuple(Event(float(ev_t[i]), int(ev_e[i]), int(ev_from[i]), int(ev_to[i]))
-                   for i in range(nev))
+    events = tuple(map(Event, ev_t[:nev].tolist(), ev_e[:nev].tolist(),
+                       ev_from[:nev].tolist(), ev_to[:nev].tolist()))
     stats = SimulationStats(int(istate[kr.I_STEPS]), nev, counters.eig, 0,
                             int(istate[kr.I_EVALS]))
     keep = slice(0, max(i_out, 1))
