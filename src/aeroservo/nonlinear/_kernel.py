@@ -43,13 +43,17 @@ _PHI_TERMS = 12  # 0.1^12 / 12! << 1e-17
 
 
 @njit(cache=True)
-def _cabs(z: complex) -> float:
-    """|z| by sqrt(re^2 + im^2) (libm's hypot is several times slower), hypot where the
-    squares could over- or underflow."""
-    s = z.real * z.real + z.imag * z.imag
-    if 1e-290 < s < 1e290:
-        return math.sqrt(s)
-    return abs(z)
+def _absz(z, nm, out):
+    """out[j] = |z[j]|, j < nm, in a vectorizable loop (sqrt of re^2 + im^2); hypot only when
+    a square over- or underflows."""
+    bad = False
+    for j in range(nm):
+        s = z[j].real * z[j].real + z[j].imag * z[j].imag
+        out[j] = math.sqrt(s)
+        bad |= (s > 1e290) | ((s < 1e-290) & (s != 0.0))
+    if bad:
+        for j in range(nm):
+            out[j] = abs(z[j])
 
 
 @njit(cache=True)
@@ -127,14 +131,14 @@ def _signals(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, ne, s, s1, s2, z2):
 
 
 @njit(cache=True)
-def _bounds(asm, alam, z2, grow, nm, e):
-    """Bounds of |s''|, |s'''|, |s''''| of element e over an interval from z'' at its start
+def _bounds(asm, alam, az2, grow, nm, e):
+    """Bounds of |s''|, |s'''|, |s''''| of element e over an interval from |z''| at its start
     (z'' obeys the homogeneous equation; grow = max(1, |e^{lam h}|))."""
     m2 = 0.0
     m3 = 0.0
     m4 = 0.0
     for j in range(nm):
-        a = asm[e, j] * _cabs(z2[j]) * grow[j]
+        a = asm[e, j] * az2[j] * grow[j]
         m2 += a
         a = a * alam[j]
         m3 += a
@@ -314,24 +318,25 @@ def _signal_e(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, z2):
 
 @njit(cache=True)
 def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1, nm, e,
-            sign, bound, tol, tau_a, za, z2_top, f_top, h, level, xtol, stack_t, stack_h,
-            stack_l, stack_d, stack_z, stack_z2, stack_f, zm, rz, rt, z2m, grow, counter):
+            sign, bound, tol, tau_a, za, az2_top, f_top, h, level, xtol, stack_t, stack_h,
+            stack_l, stack_d, stack_z, stack_az2, stack_f, zm, rz, rt, z2m, grow, counter):
     """First crossing of f = sign (s_e - bound) below -tol in [tau_a, tau_a + h], or -1.
 
     Certified bisection (see the module docstring of simulate.py): an interval is free of
     crossings when min(f_a, f_b) - h^2/8 max|f''| > -tol, or when f' has one sign; where
-    f'' has one sign f has at most one extremum, located exactly. ``za`` and ``z2_top`` are
-    the state and its second derivative at tau_a (modal; tau measured from the anchor z0 of
-    the step), ``f_top`` = (f, f', f'') at both ends, as the march found them; ``level`` the
-    ladder level of h (-1: not on the ladder). Every node of the bisection carries the
-    values at its ends, so each bisection costs one evaluation (at the midpoint)."""
+    f'' has one sign f has at most one extremum, located exactly. ``za`` and ``az2_top`` are
+    the state and the modulus of its second derivative at tau_a (modal; tau measured from
+    the anchor z0 of the step), ``f_top`` = (f, f', f'') at both ends, as the march found
+    them; ``level`` the ladder level of h (-1: not on the ladder). Every node of the
+    bisection carries the values at its ends, so each bisection costs one evaluation (at
+    the midpoint)."""
     stack_t[0] = tau_a
     stack_h[0] = h
     stack_l[0] = level
     stack_d[0] = 0
     for j in range(nm):
         stack_z[0, j] = za[j]
-        stack_z2[0, j] = z2_top[j]
+        stack_az2[0, j] = az2_top[j]
     for i in range(6):
         stack_f[0, i] = f_top[i]
     top = 1
@@ -355,7 +360,7 @@ def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1,
             for j in range(nm):
                 gv = math.exp(min(lam[j].real * hh, 700.0))
                 grow[j] = gv if gv > 1.0 else 1.0
-        m2, m3, m4 = _bounds(asm, alam, stack_z2[top], grow, nm, e)
+        m2, m3, m4 = _bounds(asm, alam, stack_az2[top], grow, nm, e)
         q = hh * hh * _C0
         fmin = fa if fa < fb else fb
         if fmin - q * m2 > -tol:
@@ -414,10 +419,10 @@ def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1,
         left = top + 1
         for j in range(nm):
             stack_z[left, j] = za_[j]
-            stack_z2[left, j] = stack_z2[right, j]
+            stack_az2[left, j] = stack_az2[right, j]
         for j in range(nm):
             stack_z[right, j] = zm[j]
-            stack_z2[right, j] = z2m[j]
+        _absz(z2m, nm, stack_az2[right])
         stack_t[right] = a + half
         stack_h[right] = half
         stack_l[right] = nl
@@ -576,7 +581,9 @@ def run(
     stack_h = np.zeros(MAX_DEPTH + 8)
     stack_l = np.zeros(MAX_DEPTH + 8, dtype=np.int64)
     stack_z = np.zeros((MAX_DEPTH + 8, nmax), dtype=np.complex128)
-    stack_z2 = np.zeros((MAX_DEPTH + 8, nmax), dtype=np.complex128)
+    stack_az2 = np.zeros((MAX_DEPTH + 8, nmax))
+    az2a = np.zeros(nmax)
+    azs = np.zeros(nmax)
     stack_f = np.zeros((MAX_DEPTH + 8, 6))
     f_top = np.zeros(6)
     stack_d = np.zeros(MAX_DEPTH + 8, dtype=np.int64)
@@ -623,10 +630,11 @@ def run(
                 guard += 1
                 moved_any = False
                 _signals(sm, lam, z, g0, g1, 0.0, d_s, w0, w1, nm, ne, sv, s1v, s2v, z2a)
+                _absz(z, nm, azs)
                 for e in range(ne):
                     amp = 0.0
                     for j in range(nm):
-                        amp += asm_r[r, e, j] * _cabs(z[j])
+                        amp += asm_r[r, e, j] * azs[j]
                     sc = amp
                     if abs(sv[e]) > sc:
                         sc = abs(sv[e])
@@ -699,6 +707,7 @@ def run(
             for j in range(nm):
                 zc[j] = z0[j]
             _signals(sm, lam, zc, g0, g1, 0.0, d_s, w0, w1, nm, ne, sa, s1a, s2a, z2a)
+            _absz(z2a, nm, az2a)
             while tau < length:
                 lev = level
                 hstep = h0_r[r] * 2.0 ** (lev - BASE_LEVEL)
@@ -730,7 +739,7 @@ def run(
                 definite = False
                 n_fail = 0
                 for e in range(ne):
-                    m2, m3, _ = _bounds(asm, alam, z2a, grow, nm, e)
+                    m2, m3, _ = _bounds(asm, alam, az2a, grow, nm, e)
                     for side in range(2):
                         if side == 0:
                             bound = lo_b[e]
@@ -779,8 +788,8 @@ def run(
                     f_top[5] = sign * s2b[e]
                     t_hit = _refine(sm, asm, lam, alam, el_r[r], p1_r[r], p2_r[r], gr_r[r], z0,
                                  g0, g1, d_s, w0, w1, nm, e, sign, bound, tol[e], tau, zc,
-                                 z2a, f_top, hstep, rlev, xtol, stack_t, stack_h, stack_l,
-                                 stack_d, stack_z, stack_z2, stack_f, zs, rz, rt, rz2b, rgrow,
+                                 az2a, f_top, hstep, rlev, xtol, stack_t, stack_h, stack_l,
+                                 stack_d, stack_z, stack_az2, stack_f, zs, rz, rt, rz2b, rgrow,
                                  counter)
                     if t_hit >= 0.0 and (found_tau < 0.0 or t_hit < found_tau):
                         found_tau = t_hit
@@ -801,8 +810,7 @@ def run(
                     sa[e] = sb[e]
                     s1a[e] = s1b[e]
                     s2a[e] = s2b[e]
-                for j in range(nm):
-                    z2a[j] = z2b[j]
+                _absz(z2b, nm, az2a)
                 if failed:
                     if level > 1:
                         level -= 1
@@ -849,8 +857,9 @@ def run(
             z[j] = rz[0, j]
         big = 0.0
         finite = True
+        _absz(z, nm, azs)
         for j in range(nm):
-            a = _cabs(z[j])
+            a = azs[j]
             if not math.isfinite(a):
                 finite = False
             big += a * vmax_r[r, j]

@@ -64,6 +64,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
+from scipy.sparse.csgraph import connected_components
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.ase.statespace import StateSpaceModel
@@ -576,17 +577,16 @@ class _Closure:
         # aeroelastic plant (modal coordinates, velocities, lag states) differ by orders of
         # magnitude, which alone makes the eigenvectors look ill-conditioned
         sc = _balancing_scale(a_r)
-        lam, vb = np.linalg.eig(a_r / sc[:, None] * sc[None, :])
         self.counters.eig += 1
         # condition number in the 1-norm from the inverse (no SVD)
         vinv = None
         cond = math.inf
         try:
-            vbinv = np.linalg.inv(vb) if self.n else vb
+            lam, vb, vbinv = _eig_by_blocks(a_r / sc[:, None] * sc[None, :])
             cond = (float(np.linalg.norm(vb, 1) * np.linalg.norm(vbinv, 1)) if self.n
                     else 1.0)
         except np.linalg.LinAlgError:
-            pass
+            lam, vb = np.linalg.eig(a_r / sc[:, None] * sc[None, :])
         if np.isfinite(cond) and cond <= self.max_condition:
             vinv = vbinv / sc[None, :]
             v = vb * sc[:, None]
@@ -599,6 +599,39 @@ class _Closure:
             reg = _ModalRegion(lam, v, vinv, *args)
         self.cache[r] = reg
         return reg
+
+
+def _eig_by_blocks(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues, right eigenvectors and their inverse of ``a``, block by block where ``a``
+    is block diagonal up to a permutation (e.g. the symmetric and antisymmetric halves of
+    an aircraft whose two free plays are in the same region): four times less work for two
+    equal blocks. Entries below ``eps * ||a||_F`` (the size of the eigensolver's own backward
+    error; the rounding residue of couplings that cancel) do not couple blocks.
+
+    Raises ``numpy.linalg.LinAlgError`` when an eigenvector matrix is singular."""
+    n = a.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=complex), np.zeros((0, 0), dtype=complex), np.zeros(
+            (0, 0), dtype=complex)
+    tiny = np.finfo(float).eps * float(np.linalg.norm(a))
+    mask = np.abs(a) > tiny
+    n_blocks, labels = connected_components(mask | mask.T, directed=False)
+    if n_blocks == 1:
+        lam, v = np.linalg.eig(a)
+        return lam, v, np.linalg.inv(v)
+    lam = np.zeros(n, dtype=complex)
+    v = np.zeros((n, n), dtype=complex)
+    vinv = np.zeros((n, n), dtype=complex)
+    pos = 0
+    for b in range(n_blocks):
+        idx = np.flatnonzero(labels == b)
+        lb, vb = np.linalg.eig(a[np.ix_(idx, idx)])
+        cols = np.arange(pos, pos + idx.size)
+        lam[cols] = lb
+        v[np.ix_(idx, cols)] = vb
+        vinv[np.ix_(cols, idx)] = np.linalg.inv(vb)
+        pos += idx.size
+    return lam, v, vinv
 
 
 def _balancing_scale(a: np.ndarray) -> np.ndarray:
