@@ -174,3 +174,30 @@ def test_dense_fallback_on_a_badly_scaled_plant_matches_the_modal_engine():
     assert modal.stats.dense_regions == 0 and dense.stats.dense_regions > 0
     assert len(dense.events) == len(modal.events) > 5
     assert np.max(np.abs(dense.y - modal.y)) < 1e-9 * np.max(np.abs(modal.y))
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), sizes=st.lists(st.integers(1, 6), min_size=1,
+                                                      max_size=4))
+def test_block_diagonal_eigendecomposition_is_an_eigendecomposition(seed, sizes):
+    """_eig_by_blocks on a permuted block-diagonal matrix (with rounding-level couplings)
+    returns V, V^-1 with A V = V diag(lam) and V^-1 V = I, and finds the blocks."""
+    from aeroservo.nonlinear.simulate import _eig_by_blocks
+
+    rng = np.random.default_rng(seed)
+    n = sum(sizes)
+    a = np.zeros((n, n))
+    pos = 0
+    for m in sizes:
+        a[pos:pos + m, pos:pos + m] = rng.normal(size=(m, m))
+        pos += m
+    perm = rng.permutation(n)
+    a = a[np.ix_(perm, perm)]
+    noise = 1e-3 * np.finfo(float).eps * np.linalg.norm(a)
+    a = a + noise * (rng.random((n, n)) < 0.2) * (a == 0)
+    lam, v, vinv = _eig_by_blocks(a)
+    scale = np.linalg.norm(a) * np.linalg.norm(v) * np.linalg.norm(vinv)
+    assert np.linalg.norm(a @ v - v * lam) <= 1e-12 * scale
+    assert np.linalg.norm(vinv @ v - np.eye(n)) <= 1e-12 * np.linalg.norm(v) * np.linalg.norm(
+        vinv)
+    assert np.count_nonzero(v) <= sum(m * m for m in sizes)

@@ -448,6 +448,15 @@ def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1,
 @njit(cache=True)
 def _forcing(gw, gb, w0, w1, nm, g0, g1):
     """Modal forcing g0 + g1 tau of the inputs w0 + w1 tau: g0 = Gw w0 + gb, g1 = Gw w1."""
+    quiet = True
+    for c in range(w0.shape[0]):
+        if w0[c] != 0.0 or w1[c] != 0.0:
+            quiet = False
+    if quiet:  # no input on this segment (free LCO, impulse responses)
+        for j in range(nm):
+            g0[j] = gb[j]
+            g1[j] = 0.0
+        return
     for j in range(nm):
         acc0 = gb[j]
         acc1 = 0.0 + 0.0j
@@ -623,6 +632,7 @@ def run(
         sm = sm_r[r]
         _forcing(gw_r[r], gb_r[r], w0, w1, nm, g0, g1)
         # ---- settle: an element beyond a bound, or on it and moving out, switches now
+        fresh = False  # sv, s1v, s2v, z2a hold the signals at z (no switch since)
         if ne > 0:
             moved_any = True
             guard = 0
@@ -673,6 +683,7 @@ def run(
                     _forcing(gw_r[r], gb_r[r], w0, w1, nm, g0, g1)
                     moved_any = True
                     break
+            fresh = not moved_any
         just = -1
         # ---- region data for this step
         alam = alam_r[r]
@@ -706,7 +717,13 @@ def run(
             tau = 0.0
             for j in range(nm):
                 zc[j] = z0[j]
-            _signals(sm, lam, zc, g0, g1, 0.0, d_s, w0, w1, nm, ne, sa, s1a, s2a, z2a)
+            if fresh:
+                for e in range(ne):
+                    sa[e] = sv[e]
+                    s1a[e] = s1v[e]
+                    s2a[e] = s2v[e]
+            else:
+                _signals(sm, lam, zc, g0, g1, 0.0, d_s, w0, w1, nm, ne, sa, s1a, s2a, z2a)
             _absz(z2a, nm, az2a)
             while tau < length:
                 lev = level

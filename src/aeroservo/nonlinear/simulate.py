@@ -64,7 +64,6 @@ from typing import Any, NamedTuple
 import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
-from scipy.sparse.csgraph import connected_components
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.ase.statespace import StateSpaceModel
@@ -601,6 +600,26 @@ class _Closure:
         return reg
 
 
+def _components(mask: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the graph of the symmetric boolean matrix ``mask``: (number,
+    label of every node), components numbered by their smallest node."""
+    n = mask.shape[0]
+    labels = np.full(n, -1)
+    n_comp = 0
+    for i in range(n):
+        if labels[i] >= 0:
+            continue
+        member = np.zeros(n, dtype=bool)
+        member[i] = True
+        frontier = member.copy()
+        while frontier.any():
+            frontier = mask[frontier].any(axis=0) & ~member
+            member |= frontier
+        labels[member] = n_comp
+        n_comp += 1
+    return n_comp, labels
+
+
 def _eig_by_blocks(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eigenvalues, right eigenvectors and their inverse of ``a``, block by block where ``a``
     is block diagonal up to a permutation (e.g. the symmetric and antisymmetric halves of
@@ -615,7 +634,7 @@ def _eig_by_blocks(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             (0, 0), dtype=complex)
     tiny = np.finfo(float).eps * float(np.linalg.norm(a))
     mask = np.abs(a) > tiny
-    n_blocks, labels = connected_components(mask | mask.T, directed=False)
+    n_blocks, labels = _components(mask | mask.T)
     if n_blocks == 1:
         lam, v = np.linalg.eig(a)
         return lam, v, np.linalg.inv(v)
