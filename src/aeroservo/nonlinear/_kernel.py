@@ -80,7 +80,7 @@ def _phi(lam: complex, tau: float):
 
 
 @njit(cache=True)
-def _direct(lam, z, g0, g1, tau, nm, out):
+def _direct(lam, ilam, z, g0, g1, tau, nm, out):
     """out = z(tau) from z at 0 with forcing g0 + g1 tau (exact modal solution)."""
     for j in range(nm):
         if g1[j] == 0.0:
@@ -92,7 +92,7 @@ def _direct(lam, z, g0, g1, tau, nm, out):
                 out[j] = (1.0 + x * p1) * z[j] + tau * p1 * g0[j]
             else:
                 e = np.exp(x)
-                out[j] = e * z[j] + (e - 1.0) / lam[j] * g0[j]
+                out[j] = e * z[j] + (e - 1.0) * ilam[j] * g0[j]
         else:
             e, p1, p2 = _phi(lam[j], tau)
             out[j] = e * z[j] + p1 * g0[j] + p2 * g1[j]
@@ -175,7 +175,7 @@ def _nudge(lam, z, g0, g1, tau, delta, nm, xmax, out):
 
 
 @njit(cache=True)
-def _state_at(lam, z0, g0, g1, tau, nm, rz, rt):
+def _state_at(lam, ilam, z0, g0, g1, tau, nm, rz, rt):
     """rz[0] = z(tau) of the step anchored at z0, rt[0] = tau. From the last state
     (rz[0] at rt[0], rt[0] >= 0) by :func:`_nudge` where rt[1] |tau - rt[0]| < _NUDGE
     (rt[1] = max |lam|): Newton's corrections and the switch point after the last Newton
@@ -188,7 +188,7 @@ def _state_at(lam, z0, g0, g1, tau, nm, rz, rt):
             for j in range(nm):
                 rz[0, j] = rz[1, j]
     else:
-        _direct(lam, z0, g0, g1, tau, nm, rz[0])
+        _direct(lam, ilam, z0, g0, g1, tau, nm, rz[0])
     rt[0] = tau
 
 
@@ -220,7 +220,7 @@ def _derivs(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, deriv):
 
 
 @njit(cache=True)
-def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa, fb,
+def _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa, fb,
           xtol, rz, rt, counter, start=-1.0):
     """Root of f(tau) = sign * (s_e^(deriv)(tau) - bound) in [a, b], f(a) f(b) <= 0: Newton
     with the exact derivative, safeguarded by the bracket (bisection when a Newton step
@@ -238,7 +238,7 @@ def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa,
     if not (a < tau < b):
         tau = 0.5 * (a + b)
     for _ in range(100):
-        _state_at(lam, z0, g0, g1, tau, nm, rz, rt)
+        _state_at(lam, ilam, z0, g0, g1, tau, nm, rz, rt)
         v, dv, d2v = _derivs(sm, lam, rz[0], g0, g1, tau, d_s, w0, w1, nm, e, deriv)
         counter[0] += 1
         f = sign * (v - bound)
@@ -264,7 +264,7 @@ def _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, b, fa,
 
 
 @njit(cache=True)
-def _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a, b, fa, fb,
+def _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a, b, fa, fb,
                    f1a, f1b, xtol, rz, rt, counter):
     """First time f = sign (s_e - bound) reaches 0 in [a, b] with f(a) > 0 > f(b) (f
     monotone there); f1a, f1b: f' at the ends, for the starting point (the root of the
@@ -290,7 +290,7 @@ def _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a, b, f
             u = un
             break
         u = un
-    r = _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, 0, sign, bound, a, b, fa, fb, xtol,
+    r = _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, 0, sign, bound, a, b, fa, fb, xtol,
               rz, rt, counter, a + u * h)
     return r
 
@@ -317,7 +317,7 @@ def _signal_e(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, z2):
 
 
 @njit(cache=True)
-def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1, nm, e,
+def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1, nm, e,
             sign, bound, tol, tau_a, za, az2_top, f_top, h, level, xtol, stack_t, stack_h,
             stack_l, stack_d, stack_z, stack_az2, stack_f, zm, rz, rt, z2m, grow, counter):
     """First crossing of f = sign (s_e - bound) below -tol in [tau_a, tau_a + h], or -1.
@@ -371,31 +371,31 @@ def _refine(sm, asm, lam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1,
                 monotone = True
             else:
                 # one extremum: the root of f' in (a, b), on the exact solution
-                tx = _root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, 1, sign, 0.0, a, b,
+                tx = _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, 1, sign, 0.0, a, b,
                            f1a, f1b, xtol, rz, rt, counter)
-                _state_at(lam, z0, g0, g1, tx, nm, rz, rt)
+                _state_at(lam, ilam, z0, g0, g1, tx, nm, rz, rt)
                 fx = sign * (_derivs(sm, lam, rz[0], g0, g1, tx, d_s, w0, w1, nm, e, 0)[0]
                              - bound)
                 counter[0] += 1
                 if f2a > 0.0:  # minimum at tx
                     if fx < -tol:
-                        return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
+                        return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
                                               bound, a, tx, fa, fx, f1a, 0.0, xtol, rz, rt,
                                               counter)
                     continue
                 if fb < -tol:  # maximum at tx, f decreasing after it
-                    return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
+                    return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
                                           bound, tx, b, fx, fb, 0.0, f1b, xtol, rz, rt, counter)
                 continue
         if monotone:
             if fb < -tol:
-                return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
+                return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
                                       a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter)
             continue
         if hh <= xtol or depth >= MAX_DEPTH:
             # unresolvable (degenerate tangency): decide on the end values
             if fb < -tol:
-                return _crossing_root(sm, lam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
+                return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
                                       a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter)
             continue
         # bisect at the midpoint (one evaluation); the right half goes on the stack first
@@ -532,7 +532,7 @@ def run(
     # regions (slot-indexed)
     nm_r, lam_r, sm_r, cm_r, gw_r, gb_r, vf_r, vt_re, vt_im, wt_re, wt_im, dy_r, ey_r, kk_r,
     u0_r, h0_r, sig_r,
-    el_r, p1_r, p2_r, gr_r, es_r, p1s_r, p2s_r, vmax_r, asm_r, alam_r, soa,
+    el_r, p1_r, p2_r, gr_r, es_r, p1s_r, p2s_r, vmax_r, asm_r, alam_r, soa, ilam_r,
     # elements
     d_s, bps, nreg, stride, slot_of_code, bp_scale,
     # signals
@@ -629,6 +629,7 @@ def run(
             w1[c] = seg_w1[seg, c]
             w0[c] = seg_w0[seg, c] + seg_w1[seg, c] * (t_c - seg_t[seg])
         lam = lam_r[r]
+        ilam = ilam_r[r]
         sm = sm_r[r]
         _forcing(gw_r[r], gb_r[r], w0, w1, nm, g0, g1)
         # ---- settle: an element beyond a bound, or on it and moving out, switches now
@@ -678,6 +679,7 @@ def run(
                     r = slot_of_code[code]
                     nm = nm_r[r]
                     lam = lam_r[r]
+                    ilam = ilam_r[r]
                     sm = sm_r[r]
                     _to_z(wt_re[r], wt_im[r], x, nm, z, zre_t, zim_t)
                     _forcing(gw_r[r], gb_r[r], w0, w1, nm, g0, g1)
@@ -803,11 +805,11 @@ def run(
                     f_top[3] = sign * (sb[e] - bound)
                     f_top[4] = sign * s1b[e]
                     f_top[5] = sign * s2b[e]
-                    t_hit = _refine(sm, asm, lam, alam, el_r[r], p1_r[r], p2_r[r], gr_r[r], z0,
-                                 g0, g1, d_s, w0, w1, nm, e, sign, bound, tol[e], tau, zc,
-                                 az2a, f_top, hstep, rlev, xtol, stack_t, stack_h, stack_l,
-                                 stack_d, stack_z, stack_az2, stack_f, zs, rz, rt, rz2b, rgrow,
-                                 counter)
+                    t_hit = _refine(sm, asm, lam, ilam, alam, el_r[r], p1_r[r], p2_r[r],
+                                    gr_r[r], z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
+                                    tol[e], tau, zc, az2a, f_top, hstep, rlev, xtol, stack_t,
+                                    stack_h, stack_l, stack_d, stack_z, stack_az2, stack_f, zs,
+                                    rz, rt, rz2b, rgrow, counter)
                     if t_hit >= 0.0 and (found_tau < 0.0 or t_hit < found_tau):
                         found_tau = t_hit
                         found_e = e
@@ -847,7 +849,7 @@ def run(
         if j_end > i_out:
             k0 = i_out
             tau_k = tt[k0] - t_c
-            _direct(lam, z0, g0, g1, tau_k, nm, zs)
+            _direct(lam, ilam, z0, g0, g1, tau_k, nm, zs)
             _record(r, zs, g0, g1, w0, w1, tau_k, lam, nm, cm_r, sm_r, dy_r, ey_r, kk_r,
                     u0_r, d_s, vf_r, reg_idx, y_out, f_out, r_out, x_out, want_x, k0, ztmp, wv)
             if uniform_dt > 0.0 and not want_x:
@@ -862,14 +864,14 @@ def run(
                             zs[j] = (es_r[r, j] * zs[j] + p1s_r[r, j] * (g0[j] + g1[j] * tau_k)
                                      + p2s_r[r, j] * g1[j])
                     else:
-                        _direct(lam, z0, g0, g1, tau_n, nm, zs)
+                        _direct(lam, ilam, z0, g0, g1, tau_n, nm, zs)
                     tau_k = tau_n
                     _record(r, zs, g0, g1, w0, w1, tau_k, lam, nm, cm_r, sm_r, dy_r, ey_r,
                             kk_r, u0_r, d_s, vf_r, reg_idx, y_out, f_out, r_out, x_out,
                             want_x, k, ztmp, wv)
             i_out = j_end
         # ---- advance (from the last Newton point where the switch was found)
-        _state_at(lam, z0, g0, g1, tau_end, nm, rz, rt)
+        _state_at(lam, ilam, z0, g0, g1, tau_end, nm, rz, rt)
         for j in range(nm):
             z[j] = rz[0, j]
         big = 0.0
@@ -911,6 +913,7 @@ def run(
             seg += 1
     if i_out == 0:
         lam = lam_r[r]
+        ilam = ilam_r[r]
         for c in range(q):
             w1[c] = seg_w1[nseg - 1, c]
             w0[c] = seg_w0[nseg - 1, c]

@@ -975,6 +975,7 @@ class _Slots:
         self.used = 0
         self.nm = np.zeros(n_slots, dtype=np.int64)
         self.lam = np.zeros((n_slots, n), dtype=c)
+        self.ilam = np.zeros((n_slots, n), dtype=c)  # 1 / lam (0 where lam = 0)
         self.sm = np.zeros((n_slots, max(ne, 1), n), dtype=c)
         self.cm = np.zeros((n_slots, ny, n), dtype=c)
         self.gw = np.zeros((n_slots, n, q), dtype=c)
@@ -1016,6 +1017,7 @@ class _Slots:
         lk = lam[keep]
         self.nm[r] = m
         self.lam[r, :m] = lk
+        self.ilam[r, :m] = np.divide(1.0, lk, out=np.zeros_like(lk), where=lk != 0)
         self.sm[r, : reg.sm.shape[0], :m] = reg.sm[:, keep] * w
         self.cm[r, :, :m] = reg.cm[:, keep] * w
         self.gw[r, :m] = reg.gw[keep]
@@ -1145,6 +1147,7 @@ def _run_compiled(system, tt, x, els, signals, q, ext_cols, out_names, out_idx,
             slots.kk, slots.u0, slots.h0, slots.sig,
             slots.el, slots.p1, slots.p2, slots.gr, slots.es, slots.p1s, slots.p2s,
             slots.vmax, np.abs(slots.sm[:, :max(ne, 1)]), np.abs(slots.lam), slots.soa,
+            slots.ilam,
             np.ascontiguousarray(d_s, dtype=float), bps, nreg, stride,
             slot_of_code, bp_scale, seg_t, seg_w0, seg_w1, tt, float(dt or 0.0), y_out, f_out,
             r_out, x_out, bool(return_states), ev_t, ev_e, ev_from, ev_to, istate, fstate, xs,
