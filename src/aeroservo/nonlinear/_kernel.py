@@ -106,19 +106,19 @@ def _ladder_step(el, p1l, p2l, z, g0, g1, tau, nm, out):
 
 
 @njit(cache=True)
-def _signals(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, ne, s, s1, s2, z2):
-    """s, s', s'' of every element at tau and z'' (modal) at tau."""
+def _signals(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, ne, s, s1, s2, z2, zd):
+    """s, s', s'' of every element at tau, z' (modal, in zd) and z'' (in z2) at tau."""
     for j in range(nm):
-        zd = lam[j] * z[j] + g0[j] + g1[j] * tau
-        z2[j] = lam[j] * zd + g1[j]
+        v = lam[j] * z[j] + g0[j] + g1[j] * tau
+        zd[j] = v
+        z2[j] = lam[j] * v + g1[j]
     for e in range(ne):
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
         for j in range(nm):
-            zd = lam[j] * z[j] + g0[j] + g1[j] * tau
             a0 += (sm[e, j] * z[j]).real
-            a1 += (sm[e, j] * zd).real
+            a1 += (sm[e, j] * zd[j]).real
             a2 += (sm[e, j] * z2[j]).real
         dw0 = 0.0
         dw1 = 0.0
@@ -265,17 +265,41 @@ def _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, 
 
 @njit(cache=True)
 def _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a, b, fa, fb,
-                   f1a, f1b, xtol, rz, rt, counter):
+                   f1a, f1b, xtol, rz, rt, counter, limit=-1.0):
     """First time f = sign (s_e - bound) reaches 0 in [a, b] with f(a) > 0 > f(b) (f
     monotone there); f1a, f1b: f' at the ends, for the starting point (the root of the
-    cubic Hermite interpolant, O(h^4) accurate, so that Newton needs one or two steps)."""
+    cubic Hermite interpolant, O(h^4) accurate, so that Newton needs one or two steps).
+
+    ``limit`` >= 0: only a crossing before it is wanted (an earlier switch of another
+    element was found); returns -1 if f has not crossed by then."""
     if fa <= 0.0:
         return a
+    if limit >= 0.0 and limit < b:
+        if limit <= a:
+            return -1.0
+        _state_at(lam, ilam, z0, g0, g1, limit, nm, rz, rt)
+        v, dv, _ = _derivs(sm, lam, rz[0], g0, g1, limit, d_s, w0, w1, nm, e, 0)
+        counter[0] += 1
+        fl = sign * (v - bound)
+        if fl > 0.0:
+            return -1.0
+        b = limit
+        fb = fl
+        f1b = sign * dv
+        if fb == 0.0:
+            return b
     h = b - a
-    # Newton on the Hermite cubic p(u), u in [0, 1], from the secant point
+    r = _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, 0, sign, bound, a, b, fa, fb, xtol,
+              rz, rt, counter, a + _hermite_root(fa, fb, f1a * h, f1b * h) * h)
+    return r
+
+
+@njit(cache=True)
+def _hermite_root(fa, fb, da, db):
+    """Root u in (0, 1) of the cubic Hermite interpolant p of f on [a, b] (p(0) = fa,
+    p(1) = fb, p'(0) = da, p'(1) = db: derivatives times b - a), fa fb < 0: Newton from the
+    secant point (O(h^4) accurate for f smooth)."""
     u = fa / (fa - fb)
-    da = f1a * h
-    db = f1b * h
     c2 = -3.0 * fa + 3.0 * fb - 2.0 * da - db
     c3 = 2.0 * fa - 2.0 * fb + da + db
     for _ in range(6):
@@ -290,9 +314,7 @@ def _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a
             u = un
             break
         u = un
-    r = _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, 0, sign, bound, a, b, fa, fb, xtol,
-              rz, rt, counter, a + u * h)
-    return r
+    return u
 
 
 @njit(cache=True)
@@ -319,7 +341,8 @@ def _signal_e(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, z2):
 @njit(cache=True)
 def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1, nm, e,
             sign, bound, tol, tau_a, za, az2_top, f_top, h, level, xtol, stack_t, stack_h,
-            stack_l, stack_d, stack_z, stack_az2, stack_f, zm, rz, rt, z2m, grow, counter):
+            stack_l, stack_d, stack_z, stack_az2, stack_f, zm, rz, rt, z2m, grow, counter,
+            limit):
     """First crossing of f = sign (s_e - bound) below -tol in [tau_a, tau_a + h], or -1.
 
     Certified bisection (see the module docstring of simulate.py): an interval is free of
@@ -329,7 +352,7 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
     the anchor z0 of the step), ``f_top`` = (f, f', f'') at both ends, as the march found
     them; ``level`` the ladder level of h (-1: not on the ladder). Every node of the
     bisection carries the values at its ends, so each bisection costs one evaluation (at
-    the midpoint)."""
+    the midpoint). ``limit`` >= 0: only crossings before it are wanted."""
     stack_t[0] = tau_a
     stack_h[0] = h
     stack_l[0] = level
@@ -346,6 +369,8 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
         hh = stack_h[top]
         lev = stack_l[top]
         depth = stack_d[top]
+        if 0.0 <= limit <= a:  # nodes come left to right: all the rest are later
+            return -1.0
         fa = stack_f[top, 0]
         f1a = stack_f[top, 1]
         f2a = stack_f[top, 2]
@@ -372,7 +397,8 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
             else:
                 # one extremum: the root of f' in (a, b), on the exact solution
                 tx = _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, 1, sign, 0.0, a, b,
-                           f1a, f1b, xtol, rz, rt, counter)
+                           f1a, f1b, xtol, rz, rt, counter,
+                           a + _hermite_root(f1a, f1b, f2a * hh, f2b * hh) * hh)
                 _state_at(lam, ilam, z0, g0, g1, tx, nm, rz, rt)
                 fx = sign * (_derivs(sm, lam, rz[0], g0, g1, tx, d_s, w0, w1, nm, e, 0)[0]
                              - bound)
@@ -381,22 +407,23 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
                     if fx < -tol:
                         return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
                                               bound, a, tx, fa, fx, f1a, 0.0, xtol, rz, rt,
-                                              counter)
+                                              counter, limit)
                     continue
                 if fb < -tol:  # maximum at tx, f decreasing after it
                     return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign,
-                                          bound, tx, b, fx, fb, 0.0, f1b, xtol, rz, rt, counter)
+                                          bound, tx, b, fx, fb, 0.0, f1b, xtol, rz, rt, counter,
+                                          limit)
                 continue
         if monotone:
             if fb < -tol:
                 return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
-                                      a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter)
+                                      a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter, limit)
             continue
         if hh <= xtol or depth >= MAX_DEPTH:
             # unresolvable (degenerate tangency): decide on the end values
             if fb < -tol:
                 return _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
-                                      a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter)
+                                      a, b, fa, fb, f1a, f1b, xtol, rz, rt, counter, limit)
             continue
         # bisect at the midpoint (one evaluation); the right half goes on the stack first
         # so the left half is examined first
@@ -565,6 +592,7 @@ def run(
     ztmp = np.zeros(nmax, dtype=np.complex128)
     z2a = np.zeros(nmax, dtype=np.complex128)
     z2b = np.zeros(nmax, dtype=np.complex128)
+    zdw = np.zeros(nmax, dtype=np.complex128)
     g0 = np.zeros(nmax, dtype=np.complex128)
     g1 = np.zeros(nmax, dtype=np.complex128)
     grow = np.ones(nmax)
@@ -598,6 +626,7 @@ def run(
     stack_d = np.zeros(MAX_DEPTH + 8, dtype=np.int64)
     fail_e = np.zeros(2 * max(ne, 1), dtype=np.int64)
     fail_s = np.zeros(2 * max(ne, 1), dtype=np.int64)
+    fail_t = np.zeros(2 * max(ne, 1))
     rz = np.zeros((2, nmax), dtype=np.complex128)  # last exactly known state of the step
     rt = np.zeros(2)  # its tau (-1: none), max |lam| of the region
     rz2b = np.zeros(nmax, dtype=np.complex128)
@@ -640,7 +669,7 @@ def run(
             while moved_any and guard < 8 * ne + 8:
                 guard += 1
                 moved_any = False
-                _signals(sm, lam, z, g0, g1, 0.0, d_s, w0, w1, nm, ne, sv, s1v, s2v, z2a)
+                _signals(sm, lam, z, g0, g1, 0.0, d_s, w0, w1, nm, ne, sv, s1v, s2v, z2a, zdw)
                 _absz(z, nm, azs)
                 for e in range(ne):
                     amp = 0.0
@@ -725,7 +754,8 @@ def run(
                     s1a[e] = s1v[e]
                     s2a[e] = s2v[e]
             else:
-                _signals(sm, lam, zc, g0, g1, 0.0, d_s, w0, w1, nm, ne, sa, s1a, s2a, z2a)
+                _signals(sm, lam, zc, g0, g1, 0.0, d_s, w0, w1, nm, ne, sa, s1a, s2a, z2a,
+                         zdw)
             _absz(z2a, nm, az2a)
             while tau < length:
                 lev = level
@@ -748,7 +778,7 @@ def run(
                     for j in range(nm):
                         grow[j] = gr_r[r, lev, j]
                 _signals(sm, lam, zb, g0, g1, tau + hstep, d_s, w0, w1, nm, ne, sb, s1b, s2b,
-                         z2b)
+                         z2b, zdw)
                 counter[0] += 1
                 q8 = hstep * hstep * _C0
                 found_tau = -1.0
@@ -789,6 +819,24 @@ def run(
                 if n_fail > 0 and not definite and not final and lev > BASE_LEVEL - 2:
                     level = lev - 1
                     continue
+                # the likeliest first crossing first (secant estimates): the others then only
+                # need checking before it (limit)
+                for i_f in range(n_fail):
+                    e = fail_e[i_f]
+                    if fail_s[i_f] == 0:
+                        fa = sa[e] - lo_b[e]
+                        fb = sb[e] - lo_b[e]
+                    else:
+                        fa = hi_b[e] - sa[e]
+                        fb = hi_b[e] - sb[e]
+                    fail_t[i_f] = fa / (fa - fb) if fa > 0.0 > fb else 2.0
+                for i_f in range(1, n_fail):
+                    j_f = i_f
+                    while j_f > 0 and fail_t[j_f - 1] > fail_t[j_f]:
+                        fail_t[j_f - 1], fail_t[j_f] = fail_t[j_f], fail_t[j_f - 1]
+                        fail_e[j_f - 1], fail_e[j_f] = fail_e[j_f], fail_e[j_f - 1]
+                        fail_s[j_f - 1], fail_s[j_f] = fail_s[j_f], fail_s[j_f - 1]
+                        j_f -= 1
                 for i_f in range(n_fail):
                     e = fail_e[i_f]
                     side = fail_s[i_f]
@@ -809,7 +857,7 @@ def run(
                                     gr_r[r], z0, g0, g1, d_s, w0, w1, nm, e, sign, bound,
                                     tol[e], tau, zc, az2a, f_top, hstep, rlev, xtol, stack_t,
                                     stack_h, stack_l, stack_d, stack_z, stack_az2, stack_f, zs,
-                                    rz, rt, rz2b, rgrow, counter)
+                                    rz, rt, rz2b, rgrow, counter, found_tau)
                     if t_hit >= 0.0 and (found_tau < 0.0 or t_hit < found_tau):
                         found_tau = t_hit
                         found_e = e
