@@ -178,3 +178,25 @@ def test_surface_spline_plane_and_rigid_motion():
     at_nodes = model.coordinates
     h, _ = spl.rows(model, np.array([0.0, 0.0, 1.0]), at_nodes, at_nodes)
     np.testing.assert_allclose(h @ u, u[2::6], atol=1e-9)
+
+
+def test_uav_mesh_meets_the_doublet_lattice_box_rule(uav):
+    """Every UAV box chord is at most 0.08 V / f_max at 40 m/s and 60 Hz (the top of the GAFs'
+    k range), the aileron hinge is a box edge, and the spanwise strips keep the box aspect
+    ratio below 3."""
+    from aeroservo.models.uav_aero import uav_aero_model
+
+    dx_max = 0.08 * 40.0 / 60.0
+    for panel in uav.aero.panels:
+        corners = panel.box_corners()
+        chords = corners[:, 1, 0] - corners[:, 0, 0]
+        spans = np.hypot(*(corners[:, 3, 1:] - corners[:, 0, 1:]).T)
+        assert chords.max() <= dx_max, panel.name
+        assert (spans / chords).max() < 3.0, panel.name
+    hinge = 1.0 - uav.params.aileron_chord_fraction
+    outboard = next(p for p in uav.aero.panels if p.name == "wing outboard")
+    assert min(abs(f - hinge) for f in outboard.chord_divisions) < 1e-12
+    with pytest.raises(ModelError, match="inside a box"):
+        uav_aero_model(uav.params, {"wing": 10})
+    with pytest.raises(ModelError, match="unknown surface"):
+        uav_aero_model(uav.params, {"canard": 4})

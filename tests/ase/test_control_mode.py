@@ -124,13 +124,13 @@ def test_control_inertia_enters_as_minus_mhc_times_the_acceleration():
 def test_direct_force_converges_to_the_control_mode_as_the_actuator_stiffens(comparison):
     """delta_c -> (wing-tip tz, hinge rotation), 0.5-20 Hz at 25 m/s, antisymmetric half model.
 
-    Measured relative L2 differences (largest over the two outputs): 2.14 at 30 N m/rad
-    (the nominal actuator: the aileron mode near 9.6 Hz amplifies delta_a 3.5 times),
-    1.15e-2 at 3e3 and 5.0e-4 at 3e5 N m/rad. The hinge rotation converges as 1/k (the
-    spring's deflection under the hinge moment); the tip displacement levels off at ~5e-4,
+    Measured relative L2 differences (largest over the two outputs): 2.09 at 30 N m/rad
+    (the nominal actuator: the aileron mode near 9.6 Hz amplifies delta_a 3.3 times),
+    1.16e-2 at 3e3 and 2.6e-4 at 3e5 N m/rad. The hinge rotation converges as 1/k (the
+    spring's deflection under the hinge moment); the tip displacement levels off at ~2.6e-4,
     the difference between the two separate rational approximations and bases. (With
     independently optimized lag roots per fit, ``rfa_methods()["roger"]``, that floor is
-    2.4 %.)"""
+    0.8 %.)"""
     rd = comparison.relative_difference
     assert comparison.direct_force.shape == (3, 2, comparison.frequencies_hz.size)
     assert np.all(np.diff(rd) < 0)

@@ -82,23 +82,13 @@ def test_uav_roger_four_lags_within_two_percent(uav_full_gafs, sym: str) -> None
     g = uav_full_gafs[sym]
     rfa = fit_rfa(g, rfa_methods()["roger"], weights="unit")
     assert rfa.n_states == 4 * g.Q.shape[2]
-    # measured: 1.01 % symmetric, 0.70 % antisymmetric
+    # measured: 0.88 % symmetric, 0.56 % antisymmetric (8/4/4-box mesh: 1.01 %, 0.70 %)
     assert rfa.error_report(g.Q, g.k).relative_error <= 0.02
     assert np.all(rfa.lag_roots > 0)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "sym",
-    [
-        pytest.param("symmetric", marks=pytest.mark.xfail(
-            strict=True, reason="open acceptance of issue 4: the best 8-state fit found is "
-            "2.12 % (9 states: 1.81 %); five of the eight optimal roots sit at the upper root "
-            "bound, spaced by min_root_ratio; complex lag pairs (n_complex_pairs = 1..4) give "
-            "2.07, 2.03, 2.20, 2.23 %, the pairs at the upper bound with the least damping")),
-        "antisymmetric",
-    ],
-)
+@pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
 def test_uav_minimum_state_eight_states_within_two_percent(uav_full_gafs, sym: str) -> None:
     from aeroservo.models.uav_aero import fit_rfa, rfa_methods
 
@@ -107,21 +97,22 @@ def test_uav_minimum_state_eight_states_within_two_percent(uav_full_gafs, sym: s
     assert rfa.n_states <= 8 and np.all(rfa.lag_roots > 0)
     np.testing.assert_allclose(rfa.evaluate(0.0)[0], g.Q[0], rtol=0,
                                atol=1e-10 * np.abs(g.Q[0]).max())
-    # measured: 2.12 % symmetric, 1.79 % antisymmetric
+    # measured: 1.45 % symmetric, 1.06 % antisymmetric (the former 8/4/4-box mesh, coarser
+    # than the doublet-lattice rule at 60 Hz: 2.12 %, 1.79 %)
     assert rfa.error_report(g.Q, g.k).relative_error <= 0.02
 
 
 #: measured errors of the 8-state fits with complex lag pairs (p = 0..4), unit weights
-MS_PAIRS_ERRORS = {"symmetric": (0.02120, 0.02070, 0.02033, 0.02198, 0.02234),
-                   "antisymmetric": (0.01787, 0.01682, 0.01646, 0.01640, 0.01651)}
+MS_PAIRS_ERRORS = {"symmetric": (0.01447, 0.01318, 0.01302, 0.01293, 0.01336),
+                   "antisymmetric": (0.01057, 0.01035, 0.01011, 0.00987, 0.01061)}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
 def test_uav_minimum_state_with_complex_pairs(uav_full_gafs, sym: str) -> None:
     """Two complex lag pairs among the eight states: every pole stable, k = 0 exact, the
-    error below the real-root fit's (measured: 2.03 % symmetric, 1.65 % antisymmetric; the
-    symmetric fit stays above 2 %: the pairs go to the upper magnitude bound at the least
+    error below the real-root fit's (measured: 1.30 % symmetric, 1.01 % antisymmetric, against
+    1.45 % and 1.06 % with real roots; the pairs go to the upper magnitude bound at the least
     admissible damping, i.e. they stand in for terms above the fitted k, like the real
     roots' cluster)."""
     from aeroservo.models.uav_aero import fit_rfa, rfa_methods

@@ -239,9 +239,9 @@ def compare_control_mode_direct_force(
     Notes
     -----
     Measured (antisymmetric, 25 m/s, GAFs at k = 0, 0.1, 0.3, 0.6, 1, 2, Roger with 4 fixed
-    lags): relative differences 2.14, 1.15e-2 and 5.0e-4 at 30, 3e3 and 3e5 N m/rad. In the
+    lags): relative differences 2.09, 1.16e-2 and 2.6e-4 at 30, 3e3 and 3e5 N m/rad. In the
     symmetric half model the hinge rotation converges alike (1.3e-4 at 3e5) but the tip
-    displacement keeps a 31 % difference, all of it below 2 Hz (rigid heave/pitch, where the
+    displacement keeps a 28 % difference, all of it below 2 Hz (rigid heave/pitch, where the
     two separately fitted RFAs differ at k < 0.1 with so few k values); above 2 Hz the
     symmetric responses agree to about 1e-3.
     """

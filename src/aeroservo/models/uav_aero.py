@@ -1,14 +1,15 @@
 """Aerodynamic panels and splines of the example UAV (right half and symmetry plane).
 
-Surfaces (box sizes chosen so that the doublet-lattice criterion, box chord below about
-V / (12 f), holds to 40 m/s at 40 Hz, and the wing has 30 spanwise strips):
+Surfaces (box chords from the doublet-lattice rule dx <= 0.08 V / f_max at 40 m/s and 60 Hz,
+see :func:`uav_aero_model`; the wing has 30 spanwise strips):
 
 * wing: rectangular, chord 0.6 m, in two macro-panels split at the aileron's inboard edge
-  (y = 2 m), 8 chordwise boxes (0.075 m) so that the aileron hinge at 75 % chord is a box
-  edge; the aileron occupies the two aft rows of the outboard panel;
+  (y = 2 m), 12 chordwise boxes (0.05 m) so that the aileron hinge at 75 % chord is a box
+  edge (boxes 9/12); the aileron occupies the three aft rows of the outboard panel;
 * horizontal tail (all-moving stabilizer): chord 0.35 m, semi-span 0.8 m, rotating about its
-  quarter-chord pivot at x = 2 m;
-* vertical tail: in the plane y = 0, root chord 0.4 m, tip chord 0.3 m, height 0.6 m.
+  quarter-chord pivot at x = 2 m; 7 chordwise boxes (0.05 m);
+* vertical tail: in the plane y = 0, root chord 0.4 m, tip chord 0.3 m, height 0.6 m; 8
+  chordwise boxes (0.05 m at the root).
 
 Each surface follows its beam by a beam spline (rigid chords): wing boxes the wing's elastic
 axis, aileron boxes the aileron hinge-line nodes (so the aileron's rotation relative to the
@@ -22,6 +23,7 @@ from aeroservo.aero.spline import BeamSpline
 
 __all__ = [
     "AILERON",
+    "CHORD_BOXES",
     "DENSITY",
     "MACH",
     "REDUCED_FREQUENCIES",
@@ -40,8 +42,44 @@ AILERON = "aileron"
 STABILIZER = "stabilizer"
 
 
-def uav_aero_model(p) -> AeroModel:
-    """Panels of the UAV described by :class:`~aeroservo.models.uav.UAVParameters` ``p``."""
+#: chordwise boxes per surface, from the doublet-lattice rule (see :func:`uav_aero_model`)
+CHORD_BOXES = {"wing": 12, "horizontal tail": 7, "vertical tail": 8}
+
+
+def uav_aero_model(p, chord_boxes=None) -> AeroModel:
+    """Panels of the UAV described by :class:`~aeroservo.models.uav.UAVParameters` ``p``.
+
+    Box chords follow the doublet-lattice rule of the MSC Nastran Aeroelastic Analysis User's
+    Guide, dx <= 0.08 V / f_max (at least about 12.5 boxes per wavelength), at the GAFs' upper
+    end, 40 m/s and 60 Hz (k = 2.83 of the tabulated k <= 3): dx <= 0.08 * 40 / 60 = 0.053 m.
+    Hence :data:`CHORD_BOXES`: wing 0.6 m / 12 = 0.05 m (the aileron hinge at 75 % chord on
+    the 9/12 box edge), horizontal tail 0.35 m / 7 = 0.05 m, fin 0.4 m / 8 = 0.05 m at the
+    root (0.0375 m at the tip). The spanwise strips are 0.1 m on every surface (wing 20 + 10,
+    tail 8, fin 6), so the box aspect ratios are 2 to 2.7. The former 8 / 4 / 4 boxes (0.075,
+    0.0875, 0.1 m) met the rule only to 43 / 37 / 32 Hz. Against a 16 / 9 / 10 mesh the GAFs
+    (Frobenius norm per k, both half models) differ by at most 4 % (at k = 3; 0.7 % at
+    k = 0), those of the former mesh by 16 % (1.9 % at k = 0); the rational fits follow the
+    finer data better (Minimum-State with 8 lag states: 1.45 % symmetric, 1.06 %
+    antisymmetric, against 2.12 % and 1.79 % on the former mesh). Not converged: the damping
+    of the slow antisymmetric free-aileron root with the actuator disconnected (k = 0.22,
+    about 1 Hz at 8 m/s; p-k iteration on the tabulated GAFs): stable on the 8 / 4 / 4 mesh,
+    unstable below about 19 m/s on this one and below about 28 m/s on the 16 / 9 / 10 one.
+
+    ``chord_boxes`` overrides entries of :data:`CHORD_BOXES` (keys ``"wing"``,
+    ``"horizontal tail"``, ``"vertical tail"``), e.g. for mesh-convergence studies; the wing's
+    count must put the aileron hinge on a box edge."""
+    from aeroservo.errors import ModelError
+
+    boxes = {**CHORD_BOXES, **(chord_boxes or {})}
+    unknown = set(boxes) - set(CHORD_BOXES)
+    if unknown:
+        raise ModelError(f"chord_boxes: unknown surface(s) {sorted(unknown)}, expected "
+                         f"{sorted(CHORD_BOXES)}")
+    n_wing = boxes["wing"]
+    hinge = (1.0 - p.aileron_chord_fraction) * n_wing
+    if abs(hinge - round(hinge)) > 1e-9:
+        raise ModelError(f"chord_boxes: {n_wing} wing boxes put the aileron hinge at "
+                         f"{1.0 - p.aileron_chord_fraction:g} chord inside a box")
     c = p.chord
     n_in = 20
     n_out = 10
@@ -49,15 +87,15 @@ def uav_aero_model(p) -> AeroModel:
     fin_root_chord, fin_tip_chord = 0.4, 0.3
     panels = (
         MacroPanel("wing inboard", (0.0, 0.0, 0.0), c, (0.0, p.aileron_start, 0.0), c,
-                   span_divisions=n_in, chord_divisions=8),
+                   span_divisions=n_in, chord_divisions=n_wing),
         MacroPanel("wing outboard", (0.0, p.aileron_start, 0.0), c, (0.0, p.semispan, 0.0), c,
-                   span_divisions=n_out, chord_divisions=8),
+                   span_divisions=n_out, chord_divisions=n_wing),
         MacroPanel("horizontal tail", (stab_le, 0.0, p.fin_height), p.stabilizer_chord,
                    (stab_le, p.stabilizer_semispan, p.fin_height), p.stabilizer_chord,
-                   span_divisions=8, chord_divisions=4),
+                   span_divisions=8, chord_divisions=boxes["horizontal tail"]),
         MacroPanel("vertical tail", (p.tail_x - 0.25 * fin_root_chord, 0.0, 0.0),
                    fin_root_chord, (p.tail_x - 0.25 * fin_tip_chord, 0.0, p.fin_height),
-                   fin_tip_chord, span_divisions=6, chord_divisions=4),
+                   fin_tip_chord, span_divisions=6, chord_divisions=boxes["vertical tail"]),
     )
     controls = (
         ControlSurface(AILERON, "wing outboard", chord_start=1.0 - p.aileron_chord_fraction),
@@ -121,7 +159,9 @@ def rfa_methods() -> dict:
     """The UAV's rational approximations: Roger with 4 optimized lag roots (4 lag states per
     GAF column), Minimum-State with 8 lag states (compact simulation plants), and, for the
     flutter analysis, Roger with 6 optimized lags (its flutter speeds agree with the p-k
-    method on the tabulated data within 1 %, those of the 4-lag fit within 2.3 %)."""
+    method on the tabulated data within 0.6 %, those of the 4-lag fit within 3 %, wherever
+    the p-k mode tracking finds the point: it misses the slow antisymmetric free-aileron
+    instability near 6-10 m/s, k = 0.22, that the 6-lag plant shows)."""
     from aeroservo.rfa import MinimumState, Roger
 
     return {"roger": Roger(n_lags=4, optimize_roots=True),

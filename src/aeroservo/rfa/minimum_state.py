@@ -39,8 +39,8 @@ real 2 x 2 blocks; the pairs' poles are optimized by the same variable projectio
 from the real-root optimum with its largest roots merged into pairs. On data that want lag
 terms far above the fitted k (the cluster described above) the pairs go there too, at the
 upper magnitude bound and the least admissible damping, and lower the error only a little:
-on the example UAV's GAFs (8 states, unit weights, k = 0 exact) from 2.12 % to 2.03 %
-(symmetric, 2 pairs) and from 1.79 % to 1.64 % (antisymmetric, 3 pairs).
+on the example UAV's GAFs (8 states, unit weights, k = 0 exact) from 1.45 % to 1.30 %
+(symmetric, 2 pairs) and from 1.06 % to 0.99 % (antisymmetric, 3 pairs).
 """
 
 from __future__ import annotations
