@@ -104,7 +104,8 @@ class SimulationStats:
     steps : propagation steps (intervals between switches, input breakpoints and the
         detection windows).
     events : switches.
-    eigendecompositions : regions diagonalized (each region once).
+    eigendecompositions : distinct region matrices diagonalized (regions that differ only in
+        their constant forcing, such as a free play's two contact sides, share one).
     dense_regions : regions propagated with the dense matrix exponential (ill-conditioned
         eigenvectors).
     evaluations : point evaluations of the exact solution in switch refinement.
@@ -555,6 +556,24 @@ class _Closure:
         self.max_condition = max_condition
         self.counters = counters
         self.cache: dict[tuple[int, ...], _Region] = {}
+        self.decompositions: dict[bytes, tuple] = {}
+
+    def _decompose(self, a_r: np.ndarray) -> tuple:
+        """(lam, balancing scale, V, V^-1, condition) of A_r; V, V^-1 None when the
+        condition exceeds ``max_condition`` (the region then runs dense)."""
+        sc = _balancing_scale(a_r)
+        self.counters.eig += 1
+        # condition number in the 1-norm from the inverse (no SVD)
+        cond = math.inf
+        try:
+            lam, vb, vbinv = _eig_by_blocks(a_r / sc[:, None] * sc[None, :])
+            cond = (float(np.linalg.norm(vb, 1) * np.linalg.norm(vbinv, 1)) if self.n
+                    else 1.0)
+        except np.linalg.LinAlgError:
+            lam, vb = np.linalg.eig(a_r / sc[:, None] * sc[None, :])
+        if np.isfinite(cond) and cond <= self.max_condition:
+            return lam, sc, vb * sc[:, None], vbinv / sc[None, :], cond
+        return lam, sc, None, None, cond
 
     def region(self, r: tuple[int, ...]) -> _Region:
         reg = self.cache.get(r)
@@ -575,20 +594,14 @@ class _Closure:
         # diagonal balancing (exact, powers of 2) first: the physical state units of an
         # aeroelastic plant (modal coordinates, velocities, lag states) differ by orders of
         # magnitude, which alone makes the eigenvectors look ill-conditioned
-        sc = _balancing_scale(a_r)
-        self.counters.eig += 1
-        # condition number in the 1-norm from the inverse (no SVD)
-        vinv = None
-        cond = math.inf
-        try:
-            lam, vb, vbinv = _eig_by_blocks(a_r / sc[:, None] * sc[None, :])
-            cond = (float(np.linalg.norm(vb, 1) * np.linalg.norm(vbinv, 1)) if self.n
-                    else 1.0)
-        except np.linalg.LinAlgError:
-            lam, vb = np.linalg.eig(a_r / sc[:, None] * sc[None, :])
-        if np.isfinite(cond) and cond <= self.max_condition:
-            vinv = vbinv / sc[None, :]
-            v = vb * sc[:, None]
+        # regions with the same slopes (a free play's two contact sides) share A_r: one
+        # eigen-decomposition serves them all
+        key = k.tobytes()
+        dec = self.decompositions.get(key)
+        if dec is None:
+            dec = self._decompose(a_r)
+            self.decompositions[key] = dec
+        lam, sc, v, vinv, cond = dec
         if vinv is None:
             logger.info("region %s: eigenvector condition %.3g > %.3g, dense exponential",
                         r, cond, self.max_condition)
@@ -1001,6 +1014,7 @@ class _Slots:
         self.vmax = np.zeros((n_slots, n))
         self.ny, self.ne = ny, ne
         self.soa = np.zeros((n_slots, kr.SOA_ROWS + 2 * (ny + ne), n))
+        self.ladders: dict[int, tuple] = {}  # id(eigenvalues) -> (eigenvalues, slot)
 
     def add(self, reg: _ModalRegion, span: float) -> int:
         """Store a modal region (complex-conjugate pairs folded); returns its slot."""
@@ -1038,19 +1052,29 @@ class _Slots:
             h0 = _OMEGA_H / big if big > 0 else max(span, 1e-300) / 64
         self.h0[r] = h0
         self.sig[r] = reg.sigma
-        hl = h0 * 2.0 ** (np.arange(self.kr.N_LEVELS) - self.kr.BASE_LEVEL)
-        with np.errstate(over="ignore", invalid="ignore"):
-            e, p1, p2 = _phi_terms(lk, hl, True)
-            self.gr[r, :, :m] = np.maximum(1.0, np.exp(np.minimum(
-                np.outer(hl, lk.real), 700.0)))
-        self.el[r, :, :m] = e.T
-        self.p1[r, :, :m] = p1.T
-        self.p2[r, :, :m] = p2.T
-        if self.dt is not None:
-            e, p1, p2 = _phi_terms(lk, np.array([self.dt]), True)
-            self.es[r, :m] = e[:, 0]
-            self.p1s[r, :m] = p1[:, 0]
-            self.p2s[r, :m] = p2[:, 0]
+        prev = self.ladders.get(id(lam))
+        if prev is not None and prev[0] is lam and self.h0[prev[1]] == h0:
+            # same eigenvalues as an earlier slot (shared decomposition): same ladder
+            q = prev[1]
+            for arr in (self.el, self.p1, self.p2, self.gr):
+                arr[r] = arr[q]
+            for arr in (self.es, self.p1s, self.p2s):
+                arr[r] = arr[q]
+        else:
+            self.ladders[id(lam)] = (lam, r)
+            hl = h0 * 2.0 ** (np.arange(self.kr.N_LEVELS) - self.kr.BASE_LEVEL)
+            with np.errstate(over="ignore", invalid="ignore"):
+                e, p1, p2 = _phi_terms(lk, hl, True)
+                self.gr[r, :, :m] = np.maximum(1.0, np.exp(np.minimum(
+                    np.outer(hl, lk.real), 700.0)))
+            self.el[r, :, :m] = e.T
+            self.p1[r, :, :m] = p1.T
+            self.p2[r, :, :m] = p2.T
+            if self.dt is not None:
+                e, p1, p2 = _phi_terms(lk, np.array([self.dt]), True)
+                self.es[r, :m] = e[:, 0]
+                self.p1s[r, :m] = p1[:, 0]
+                self.p2s[r, :m] = p2[:, 0]
         self.vmax[r, :m] = np.max(np.abs(vf), axis=0, initial=0.0)
         soa = self.soa[r]
         for row, val in ((self.kr.SOA_ES, self.es[r]), (self.kr.SOA_P1, self.p1s[r]),
