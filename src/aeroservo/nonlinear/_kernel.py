@@ -193,15 +193,16 @@ def _state_at(lam, ilam, z0, g0, g1, tau, nm, rz, rt):
 
 
 @njit(cache=True)
-def _derivs(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, deriv):
+def _derivs(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, deriv, z2):
     """(s_e^(deriv), s_e^(deriv+1), s_e^(deriv+2)) at tau from the modal state z at tau,
-    deriv 0 or 1."""
+    deriv 0 or 1; z2 = z'' (modal) at tau."""
     v0 = 0.0
     v1 = 0.0
     v2 = 0.0
     for j in range(nm):
         zd = lam[j] * z[j] + g0[j] + g1[j] * tau
         zdd = lam[j] * zd + g1[j]
+        z2[j] = zdd
         if deriv == 0:
             v0 += (sm[e, j] * z[j]).real
             v1 += (sm[e, j] * zd).real
@@ -239,7 +240,7 @@ def _root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, deriv, sign, bound, a, 
         tau = 0.5 * (a + b)
     for _ in range(100):
         _state_at(lam, ilam, z0, g0, g1, tau, nm, rz, rt)
-        v, dv, d2v = _derivs(sm, lam, rz[0], g0, g1, tau, d_s, w0, w1, nm, e, deriv)
+        v, dv, d2v = _derivs(sm, lam, rz[0], g0, g1, tau, d_s, w0, w1, nm, e, deriv, rz[1])
         counter[0] += 1
         f = sign * (v - bound)
         df = sign * dv
@@ -278,7 +279,7 @@ def _crossing_root(sm, lam, ilam, z0, g0, g1, d_s, w0, w1, nm, e, sign, bound, a
         if limit <= a:
             return -1.0
         _state_at(lam, ilam, z0, g0, g1, limit, nm, rz, rt)
-        v, dv, _ = _derivs(sm, lam, rz[0], g0, g1, limit, d_s, w0, w1, nm, e, 0)
+        v, dv, _ = _derivs(sm, lam, rz[0], g0, g1, limit, d_s, w0, w1, nm, e, 0, rz[1])
         counter[0] += 1
         fl = sign * (v - bound)
         if fl > 0.0:
@@ -315,27 +316,6 @@ def _hermite_root(fa, fb, da, db):
             break
         u = un
     return u
-
-
-@njit(cache=True)
-def _signal_e(sm, lam, z, g0, g1, tau, d_s, w0, w1, nm, e, z2):
-    """(s_e, s_e', s_e'') at tau from the modal state z at tau; z2 = z'' (modal)."""
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    for j in range(nm):
-        zd = lam[j] * z[j] + g0[j] + g1[j] * tau
-        zdd = lam[j] * zd + g1[j]
-        z2[j] = zdd
-        a0 += (sm[e, j] * z[j]).real
-        a1 += (sm[e, j] * zd).real
-        a2 += (sm[e, j] * zdd).real
-    dw0 = 0.0
-    dw1 = 0.0
-    for c in range(d_s.shape[1]):
-        dw0 += d_s[e, c] * (w0[c] + w1[c] * tau)
-        dw1 += d_s[e, c] * w1[c]
-    return a0 + dw0, a1 + dw1, a2
 
 
 @njit(cache=True)
@@ -400,7 +380,7 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
                            f1a, f1b, xtol, rz, rt, counter,
                            a + _hermite_root(f1a, f1b, f2a * hh, f2b * hh) * hh)
                 _state_at(lam, ilam, z0, g0, g1, tx, nm, rz, rt)
-                fx = sign * (_derivs(sm, lam, rz[0], g0, g1, tx, d_s, w0, w1, nm, e, 0)[0]
+                fx = sign * (_derivs(sm, lam, rz[0], g0, g1, tx, d_s, w0, w1, nm, e, 0, rz[1])[0]
                              - bound)
                 counter[0] += 1
                 if f2a > 0.0:  # minimum at tx
@@ -436,7 +416,7 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
             for j in range(nm):
                 e_, p1, p2 = _phi(lam[j], half)
                 zm[j] = e_ * za_[j] + p1 * (g0[j] + g1[j] * a) + p2 * g1[j]
-        sm_, s1m, s2m = _signal_e(sm, lam, zm, g0, g1, a + half, d_s, w0, w1, nm, e, z2m)
+        sm_, s1m, s2m = _derivs(sm, lam, zm, g0, g1, a + half, d_s, w0, w1, nm, e, 0, z2m)
         counter[0] += 1
         fm = sign * (sm_ - bound)
         f1m = sign * s1m
