@@ -392,11 +392,15 @@ def lco_speed_sweep(plants, speeds=None, *, gap_deg: float = DEFAULT_GAP_DEG,
     Returns one row per speed: ``speed`` (m/s), ``status``, ``amplitude_right_deg``,
     ``amplitude_left_deg``, ``frequency_hz`` (right aileron), ``events``.
 
-    The default speeds, 20-40 m/s, stay where the Minimum-State plant is trustworthy: below
-    about 19 m/s its highest modes reach reduced frequencies beyond the fitted range
-    (k <= 3) and the extrapolated aerodynamics make them unstable (a spurious divergence at
-    about 58 Hz, not the aileron's LCO), although the free-play LCO itself starts at the
-    disconnected-actuator flutter speed (about 10 m/s).
+    The default speeds are 20-40 m/s, although the free-play LCO itself starts at the
+    disconnected-actuator flutter speed (about 10 m/s). On the former 8 / 4 / 4-box mesh the
+    Minimum-State plant's highest modes were spuriously unstable below about 19 m/s
+    (extrapolated aerodynamics beyond k = 3); on the 12 / 7 / 8-box mesh they are not, but with
+    the actuator disconnected an antisymmetric free-aileron / roll mode (k about 0.22, 0.6 Hz
+    at 5 m/s, 2.8 Hz at 23 m/s) is weakly unstable up to about 23 m/s (growth rate at most
+    0.05 1/s, measured on the asymmetric plant), so the lowest speeds of the default sweep
+    carry a slow drift besides the aileron's LCO. Its damping is not converged with the
+    doublet-lattice mesh (README, validation).
     """
     gap = math.radians(positive_number("gap_deg (free-play half-gap, deg)", gap_deg))
     positive_number("duration (s)", duration)
