@@ -16,9 +16,11 @@ linear in time), :math:`s = c x + d w`, :math:`E` places the element forces on t
 inputs and :math:`K = \\mathrm{diag}(K_e)`. (A feedthrough D from an element's input to an
 element's controlling output would make an algebraic loop; it is refused.)
 
-**Propagation.** Each region is diagonalized once, :math:`A_r = V \\Lambda V^{-1}` (cached),
-and on an interval where :math:`w = w_c + \\tau \\dot w` the modal coordinates
-:math:`z = V^{-1} x` obey :math:`\\dot z = \\Lambda z + g_0 + g_1 \\tau` exactly:
+**Propagation.** Each region is diagonalized once, :math:`A_r = V \\Lambda V^{-1}` (cached;
+regions with the same :math:`A_r`, such as a free play's two contact sides, share it, and a
+block-diagonal :math:`A_r` is diagonalized block by block), and on an interval where
+:math:`w = w_c + \\tau \\dot w` the modal coordinates :math:`z = V^{-1} x` obey
+:math:`\\dot z = \\Lambda z + g_0 + g_1 \\tau` exactly:
 
 .. math::
 
