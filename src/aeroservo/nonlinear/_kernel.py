@@ -319,6 +319,19 @@ def _hermite_root(fa, fb, da, db):
 
 
 @njit(cache=True)
+def _node(stack_t, stack_h, stack_l, stack_d, stack_f, i, t, h, lev, depth, end, f0, f1, f2):
+    """Bisection node i: start t, length h, ladder level, depth, and (f, f', f'') at its
+    start (end 0) or its end (end 3)."""
+    stack_t[i] = t
+    stack_h[i] = h
+    stack_l[i] = lev
+    stack_d[i] = depth
+    stack_f[i, end] = f0
+    stack_f[i, end + 1] = f1
+    stack_f[i, end + 2] = f2
+
+
+@njit(cache=True)
 def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w0, w1, nm, e,
             sign, bound, tol, tau_a, za, az2_top, f_top, h, level, xtol, stack_t, stack_h,
             stack_l, stack_d, stack_z, stack_az2, stack_f, zm, rz, rt, z2m, grow, counter,
@@ -430,24 +443,13 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
         for j in range(nm):
             stack_z[right, j] = zm[j]
         _absz(z2m, nm, stack_az2[right])
-        stack_t[right] = a + half
-        stack_h[right] = half
-        stack_l[right] = nl
-        stack_d[right] = depth + 1
-        stack_f[right, 0] = fm
-        stack_f[right, 1] = f1m
-        stack_f[right, 2] = f2m
-        # (b-values of the right child stay in place)
-        stack_t[left] = a
-        stack_h[left] = half
-        stack_l[left] = nl
-        stack_d[left] = depth + 1
-        stack_f[left, 0] = fa
-        stack_f[left, 1] = f1a
-        stack_f[left, 2] = f2a
-        stack_f[left, 3] = fm
-        stack_f[left, 4] = f1m
-        stack_f[left, 5] = f2m
+        # (the right child keeps the parent's b-values)
+        _node(stack_t, stack_h, stack_l, stack_d, stack_f, right, a + half, half, nl,
+              depth + 1, 0, fm, f1m, f2m)
+        _node(stack_t, stack_h, stack_l, stack_d, stack_f, left, a, half, nl, depth + 1, 0,
+              fa, f1a, f2a)
+        _node(stack_t, stack_h, stack_l, stack_d, stack_f, left, a, half, nl, depth + 1, 3,
+              fm, f1m, f2m)
         top += 2
     return -1.0
 
