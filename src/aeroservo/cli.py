@@ -813,6 +813,8 @@ def main(argv: list[str] | None = None) -> int:
     from aeroservo._blas import single_thread_blas
     from aeroservo.errors import ExtrapolationWarning
 
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = _interrupt_hook(previous_hook)
     try:
         with single_thread_blas(), warnings.catch_warnings():
             # the commands report extrapolated results themselves (e.g. flutter crossings
@@ -832,7 +834,26 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    finally:
+        sys.unraisablehook = previous_hook
     return 0
+
+
+def _interrupt_hook(previous):
+    """An unraisable-exception hook that passes a Ctrl-C on: when SIGINT arrives while Python
+    runs a callback that cannot raise (a weakref finalizer, ``__del__``), the interpreter
+    would print "Exception ignored ... Traceback ... KeyboardInterrupt" and go on; instead the
+    interrupt is delivered to the main thread again, so the command stops with status 130 and
+    one line. Other unraisable exceptions go to ``previous``."""
+    import _thread
+
+    def hook(args) -> None:
+        if isinstance(args.exc_value, KeyboardInterrupt):
+            _thread.interrupt_main()
+            return
+        previous(args)
+
+    return hook
 
 
 def run() -> None:

@@ -65,3 +65,20 @@ def test_usage_error_exit_code(capsys):
     assert main(["--help"]) == 0
     out = capsys.readouterr().out
     assert "modes" in out
+
+
+def test_ctrl_c_inside_a_callback_is_passed_on_not_printed(monkeypatch):
+    """A KeyboardInterrupt raised where Python cannot propagate it (a weakref callback) is
+    delivered to the main thread again instead of printing a traceback; other unraisable
+    exceptions still reach the previous hook."""
+    import _thread
+    import types
+
+    from aeroservo.cli import _interrupt_hook
+
+    calls = []
+    monkeypatch.setattr(_thread, "interrupt_main", lambda *a: calls.append("interrupt"))
+    hook = _interrupt_hook(lambda args: calls.append(type(args.exc_value).__name__))
+    hook(types.SimpleNamespace(exc_value=KeyboardInterrupt()))
+    hook(types.SimpleNamespace(exc_value=ValueError("x")))
+    assert calls == ["interrupt", "ValueError"]
