@@ -1,8 +1,8 @@
 """Compiled (numba) event loop of :func:`aeroservo.nonlinear.simulate` for modal regions.
 
 The same algorithm as the Python engine of :mod:`aeroservo.nonlinear.simulate` (exact modal
-propagation, certified switch detection, refinement on the exact solution), with three
-changes that only affect speed:
+propagation, certified switch detection, refinement on the exact solution), with changes
+that only affect speed (and rounding):
 
 * complex-conjugate mode pairs are folded (only the eigenvalues with Im >= 0 are carried,
   the pair's weight 2 is in the output rows), which halves the work;
@@ -10,7 +10,12 @@ changes that only affect speed:
   terms are precomputed per region, growing the step while the certificates hold and
   bisecting (refinement) where they do not;
 * the whole loop over steps, switches, input segments and output samples runs compiled;
-  it returns to Python only to diagonalize a region met for the first time.
+  it returns to Python only to diagonalize a region met for the first time;
+* bisection nodes carry the signals at their ends (one evaluation per bisection); Newton
+  starts from a Hermite cubic, stops on its own quadratic error estimate, and continues from
+  its last exactly known state by a short series (:func:`_state_at`); where several elements
+  fail one interval, the likeliest first crossing is refined first and the others only
+  before it.
 
 Status codes returned by :func:`run`: 0 done, 1 a new region is needed (its code in
 ``istate[5]``), 2 diverged, 3 too many events (the event buffers hold max_events + 16).
