@@ -574,23 +574,9 @@ def dumps_model(uav) -> str:
     add("# scalar springs: dof = [node, component], stiffness (N/m or N m/rad); with dof2 the")
     add("# spring acts on the relative motion dof1 - dof2")
     for sp_ in d.springs:
-        add("[[spring]]")
-        add(f"eid = {sp_.eid}")
-        add(f"dof1 = [{sp_.dof1.node}, {sp_.dof1.component}]")
-        if sp_.dof2 is not None:
-            add(f"dof2 = [{sp_.dof2.node}, {sp_.dof2.component}]")
-        add(f"stiffness = {_f(sp_.stiffness)}")
-        if sp_.name is not None:
-            add(f"name = {_s(sp_.name)}")
+        _scalar_element(add, "spring", sp_, "stiffness", sp_.stiffness)
     for sm in d.scalar_masses:
-        add("[[scalar_mass]]")
-        add(f"eid = {sm.eid}")
-        add(f"dof1 = [{sm.dof1.node}, {sm.dof1.component}]")
-        if sm.dof2 is not None:
-            add(f"dof2 = [{sm.dof2.node}, {sm.dof2.component}]")
-        add(f"mass = {_f(sm.mass)}")
-        if sm.name is not None:
-            add(f"name = {_s(sm.name)}")
+        _scalar_element(add, "scalar_mass", sm, "mass", sm.mass)
     add("")
     add("# rigid links (RBE2): the components of the dependent nodes follow the independent")
     add("# node; leaving out a rotation makes a hinge ('12346': free rotation about y)")
@@ -1042,3 +1028,16 @@ def _read_splines(r: Reader, top: dict, aero: AeroModel, ids: set[int]
         out.append(_make(src, base, cls, r.string((*base, "name"), t["name"]), tuple(panels),
                          tuple(nodes), control, excl, **kw))
     return tuple(out)
+
+
+def _scalar_element(add, table: str, el, key: str, value: float) -> None:
+    """Lines of one [[spring]] or [[scalar_mass]] table (the same layout, the value's key
+    differs)."""
+    add(f"[[{table}]]")
+    add(f"eid = {el.eid}")
+    add(f"dof1 = [{el.dof1.node}, {el.dof1.component}]")
+    if el.dof2 is not None:
+        add(f"dof2 = [{el.dof2.node}, {el.dof2.component}]")
+    add(f"{key} = {_f(value)}")
+    if el.name is not None:
+        add(f"name = {_s(el.name)}")

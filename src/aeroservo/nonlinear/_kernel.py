@@ -460,6 +460,15 @@ def _refine(sm, asm, lam, ilam, alam, el_l, p1_l, p2_l, gr_l, z0, g0, g1, d_s, w
 
 
 @njit(cache=True)
+def _side(lo_b, hi_b, e, side):
+    """(bound, sign) of element e's lower (side 0) or upper (side 1) breakpoint: the signal
+    f = sign (s_e - bound) is positive inside the region."""
+    if side == 0:
+        return lo_b[e], 1.0
+    return hi_b[e], -1.0
+
+
+@njit(cache=True)
 def _forcing(gw, gb, w0, w1, nm, g0, g1):
     """Modal forcing g0 + g1 tau of the inputs w0 + w1 tau: g0 = Gw w0 + gb, g1 = Gw w1."""
     quiet = True
@@ -777,12 +786,7 @@ def run(
                 for e in range(ne):
                     m2, m3, _ = _bounds(asm, alam, az2a, grow, nm, e)
                     for side in range(2):
-                        if side == 0:
-                            bound = lo_b[e]
-                            sign = 1.0
-                        else:
-                            bound = hi_b[e]
-                            sign = -1.0
+                        bound, sign = _side(lo_b, hi_b, e, side)
                         if not math.isfinite(bound):
                             continue
                         fa = sign * (sa[e] - bound)
@@ -827,12 +831,7 @@ def run(
                 for i_f in range(n_fail):
                     e = fail_e[i_f]
                     side = fail_s[i_f]
-                    if side == 0:
-                        bound = lo_b[e]
-                        sign = 1.0
-                    else:
-                        bound = hi_b[e]
-                        sign = -1.0
+                    bound, sign = _side(lo_b, hi_b, e, side)
                     rlev = -1 if final else lev
                     f_top[0] = sign * (sa[e] - bound)
                     f_top[1] = sign * s1a[e]
