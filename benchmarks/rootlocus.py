@@ -17,7 +17,7 @@ import numpy as np
 from aeroservo._blas import single_thread_blas
 from aeroservo.analysis.flutter import track_roots
 from aeroservo.models import build_uav
-from aeroservo.models.uav_ase import uav_plants
+from aeroservo.studies.flutter import uav_plants
 
 
 def main() -> None:

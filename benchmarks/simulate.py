@@ -8,7 +8,7 @@ Three cases, 100 s each with output at 1 kHz:
   actuators disconnected) at 25 m/s with free play +-0.5 deg on both ailerons (two elements),
   started by an impulsive hinge moment of 0.02 N m s on the right aileron;
 * ``uav_roll_maneuver`` (issue 7): the ``roll-maneuver`` scenario of
-  :mod:`aeroservo.models.uav_scenarios` -- the same plant with third-order actuators,
+  :mod:`aeroservo.studies.scenarios` -- the same plant with third-order actuators,
   reference model and PI roll-rate controller, both free plays shifted by the 1-g trim
   (Eq. 11), a 100 s piecewise-linear pilot roll-rate command.
 
@@ -82,7 +82,7 @@ def conner_case(duration: float) -> dict:
 
 def uav_case(duration: float) -> dict:
     from aeroservo.models import build_uav
-    from aeroservo.models.uav_ase import uav_plants
+    from aeroservo.studies.flutter import uav_plants
 
     uav = build_uav()
     plant = uav_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
@@ -97,8 +97,8 @@ def uav_case(duration: float) -> dict:
 
 def roll_maneuver_case(duration: float) -> dict:
     from aeroservo.models import build_uav
-    from aeroservo.models.uav_ase import uav_plants
-    from aeroservo.models.uav_scenarios import scenario_setup, uav_study
+    from aeroservo.studies.flutter import uav_plants
+    from aeroservo.studies.scenarios import scenario_setup, uav_study
 
     study = uav_study(uav_plants(build_uav(), rfa="minimum_state"))
     system, elements, inputs, _, _ = scenario_setup("roll-maneuver", study, duration)

@@ -13,7 +13,7 @@ import pytest
 from aeroservo import plots
 from aeroservo.analysis.flutter import FlutterPoint, RootLocus, flutter_points
 from aeroservo.errors import ModelError
-from aeroservo.models.uav_ase import FlutterCase
+from aeroservo.studies.flutter import FlutterCase
 from aeroservo.rfa import Roger
 from aeroservo.structure import BeamSection, normal_modes
 from conftest import straight_beam

@@ -28,7 +28,7 @@ from aeroservo.analysis.trim import (
 from aeroservo.errors import ModelError, SolverError
 from aeroservo.models.uav import build_uav
 from aeroservo.models.uav_aero import AILERON, MACH, STABILIZER
-from aeroservo.models.uav_trim import uav_statics, uav_trim
+from aeroservo.studies.trim import uav_statics, uav_trim
 from aeroservo.structure.assembly import assemble
 from aeroservo.structure.mass_properties import mass_properties
 
@@ -282,7 +282,7 @@ def test_aileron_hinge_moments_balance(uav, trims, gap, route):
 
 def test_trim_from_plants_uses_their_data(uav, cache, trims):
     from aeroservo.models.uav_aero import uav_gafs
-    from aeroservo.models.uav_ase import UAVPlants
+    from aeroservo.studies.flutter import UAVPlants
 
     bases = {s: uav.fm_basis(s).modal_model() for s in ("symmetric", "antisymmetric")}
     gafs = uav_gafs(uav, k=(0.0, 0.1), cache=cache)

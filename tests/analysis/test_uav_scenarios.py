@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from aeroservo.errors import ModelError
-from aeroservo.models.uav_scenarios import (
+from aeroservo.studies.scenarios import (
     SCENARIOS,
     _freeplays,
     run_scenario,
@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def study(uav):
-    from aeroservo.models.uav_ase import uav_plants
+    from aeroservo.studies.flutter import uav_plants
 
     return uav_study(uav_plants(uav, rfa="minimum_state"))
 
@@ -113,7 +113,7 @@ def test_unknown_scenario_is_an_error(study):
 
 
 def test_lco_speed_sweep_gives_lco_beyond_the_half_gap(study):
-    from aeroservo.models.uav_scenarios import lco_speed_sweep
+    from aeroservo.studies.scenarios import lco_speed_sweep
 
     rows = lco_speed_sweep(study.plants, [22.0, 30.0], duration=20.0)
     assert [r["speed"] for r in rows] == [22.0, 30.0]

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from aeroservo.cases import read_case
+from aeroservo.studies.cases import read_case
 from aeroservo.cli import main
 from aeroservo.errors import ModelError
-from aeroservo.models.model_file import TomlSource, key_lines
+from aeroservo.io.model_file import TomlSource, key_lines
 
 ROOT = Path(__file__).resolve().parents[2]
 

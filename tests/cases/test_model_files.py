@@ -15,7 +15,7 @@ import pytest
 from aeroservo.cli import main
 from aeroservo.errors import ModelError
 from aeroservo.models import build_uav
-from aeroservo.models.model_file import dumps_model, read_model_file
+from aeroservo.io.model_file import dumps_model, read_model_file
 
 UAV_FIELDS = ("actuator", "sensor_node", "wing_hinge_node", "aileron_hinge_node",
               "stabilizer_root_node", "wing_nodes", "aileron_nodes", "stabilizer_nodes",

@@ -140,7 +140,7 @@ def test_conner_section_matches_dop853_over_20_s():
 @pytest.mark.slow
 def test_uav_asymmetric_plant_with_two_free_plays_matches_dop853_over_20_s():
     from aeroservo.models import build_uav
-    from aeroservo.models.uav_ase import uav_plants
+    from aeroservo.studies.flutter import uav_plants
 
     uav = build_uav()
     with warnings.catch_warnings():

@@ -13,7 +13,7 @@ import xarray as xr
 
 from aeroservo.analysis.flutter import RootLocus
 from aeroservo.errors import ModelError
-from aeroservo.results import build_dataset, output_units, scenario_key, write_dataset
+from aeroservo.io.results import build_dataset, output_units, scenario_key, write_dataset
 
 
 class FakeResult:

@@ -28,7 +28,7 @@ The plant is an asymmetric plant of :func:`aeroservo.ase.asymmetric_plant` with 
 ``delta_a_left`` in rad and the roll rate in rad/s). A plant built on a soft-actuator
 fictitious-mass basis keeps its soft spring (0.001 N m/rad for the UAV, to the wing rather
 than to :math:`\\delta_c`); ``k_theta`` is the stiffness added on top of it, as in
-:meth:`aeroservo.models.uav_ase.UAVPlants.asymmetric` (``k_nominal - k_soft``) when an exact
+:meth:`aeroservo.studies.flutter.UAVPlants.asymmetric` (``k_nominal - k_soft``) when an exact
 match of the total stiffness matters.
 
 Sign convention: body axes x aft, y right, z up; the roll rate is the rotation rate about x

@@ -22,7 +22,7 @@ aircraft in an antisymmetric roll loop) do not move with the loop gain; they are
 apart and do not count against the loop's stability. Eigenvalues with
 :math:`\\mathrm{Re}\\,\\lambda \\le` ``neutral_tol`` :math:`\\max|\\lambda|` (the free
 aircraft's rigid-body roots at round-off, heading, roll angle, ...) count as neutral, as in
-:mod:`aeroservo.models.uav_ase`.
+:mod:`aeroservo.studies.flutter`.
 
 Frequency responses and closed loops come from python-control (``StateSpace.__call__``,
 ``control.feedback``); crossings are bracketed on a grid refined around every lightly damped
@@ -51,7 +51,7 @@ __all__ = ["LoopMargins", "StabilityCheck", "closed_loop_stability", "frequency_
 #: lambda) at 1e-8 and above
 FIXED_MODE_TOL = 1e-12
 #: neutral band of eigenvalues, relative to the largest eigenvalue modulus (the growth
-#: tolerance of the UAV flutter analysis, :data:`aeroservo.models.uav_ase.GROWTH_TOL`)
+#: tolerance of the UAV flutter analysis, :data:`aeroservo.studies.flutter.GROWTH_TOL`)
 NEUTRAL_TOL = 1e-6
 
 

@@ -61,7 +61,7 @@ from aeroservo.aero.spline import BeamSpline
 from aeroservo.aero.strip_gaf import beam_strips, strip_generalized_aero_forces
 from aeroservo.aero.theodorsen import StripSet
 from aeroservo.errors import ModelError
-from aeroservo.models._toml import read_parameters
+from aeroservo.io.toml import read_parameters
 from aeroservo.structure.model import Beam, BeamSection, Constraint, Node, StructuralModel
 from aeroservo.structure.modes import ModalBasis, normal_modes
 

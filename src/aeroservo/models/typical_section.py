@@ -55,7 +55,7 @@ from aeroservo._checks import positive_number as _positive
 from aeroservo._checks import real_number as _real
 from aeroservo.aero.theodorsen import TheodorsenSection
 from aeroservo.errors import ModelError
-from aeroservo.models._toml import read_parameters
+from aeroservo.io.toml import read_parameters
 from aeroservo.rfa import RFA
 
 __all__ = [

@@ -42,8 +42,8 @@ nav a{margin-right:1em}
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:
-    """Atomic text write (:func:`aeroservo._io.write_text_atomic`)."""
-    from aeroservo._io import write_text_atomic as _write
+    """Atomic text write (:func:`aeroservo.io.atomic.write_text_atomic`)."""
+    from aeroservo.io.atomic import write_text_atomic as _write
 
     _write(path, text)
 
@@ -89,7 +89,7 @@ def _section(sid: str, body: str, res) -> str:
 
 
 def _modes(res) -> str:
-    from aeroservo.results import TABLE1_BASES
+    from aeroservo.io.results import TABLE1_BASES
 
     parts = ["<p>Natural frequencies (Hz) of the half models, rigid-body modes included: "
              "the fictitious-mass (FM) modes, the FM-cleaned and direct solutions with the "
@@ -215,8 +215,8 @@ def _files(res) -> str:
 
 
 def render_report(res) -> str:
-    """The report of a :class:`~aeroservo.report.demo.DemoResult` as one HTML page."""
-    from aeroservo.report.demo import summary_lines
+    """The report of a :class:`~aeroservo.studies.demo.DemoResult` as one HTML page."""
+    from aeroservo.studies.demo import summary_lines
 
     bodies = {
         "summary": "<pre>" + _e("\n".join(summary_lines(res))) + "</pre>",

@@ -46,7 +46,7 @@ def asymmetric_union_error(plants, speeds=(10.0, 25.0, 40.0)) -> float:
 def uav_case() -> list[ValidationResult]:
     from aeroservo._blas import single_thread_blas
     from aeroservo.models import build_uav
-    from aeroservo.models.uav_ase import flutter_study, pk_case, uav_plants
+    from aeroservo.studies.flutter import flutter_study, pk_case, uav_plants
 
     uav = build_uav()
     plants = uav_plants(uav)

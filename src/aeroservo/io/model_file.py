@@ -2,7 +2,7 @@
 
 ``aeroservo model write uav FILE.toml`` writes the built-in UAV; :func:`read_model_file` reads
 such a file back into a :class:`~aeroservo.models.uav.UAV` usable by
-:func:`~aeroservo.models.uav_ase.uav_plants`, :func:`~aeroservo.models.uav_trim.uav_trim` and
+:func:`~aeroservo.studies.flutter.uav_plants`, :func:`~aeroservo.studies.trim.uav_trim` and
 the scenario engine. Every number of the analyses comes from the file: writing and reading
 back gives the identical structural model (hence identical natural frequencies) and identical
 aerodynamic panels, control surfaces and splines (hence identical GAF inputs).
@@ -501,7 +501,7 @@ def dumps_model(uav) -> str:
     add("# aeroservo model file (TOML). SI units: m, kg, s, N, rad; body axes x aft, y right,")
     add("# z up. The right half of a symmetric aircraft: items in the plane y = 0 carry")
     add("# full-aircraft properties (the half models halve them). Components 1-6 = tx ty tz")
-    add("# rx ry rz. Schema: aeroservo.models.model_file (python -m pydoc).")
+    add("# rx ry rz. Schema: aeroservo.io.model_file (python -m pydoc).")
     add(f"format = {_s(FORMAT)}")
     add(f"version = {VERSION}")
     add(f"name = {_s(d.name)}")
@@ -648,7 +648,7 @@ def dumps_model(uav) -> str:
 
 def write_model_file(uav, path: str | Path) -> Path:
     """Write ``uav`` to ``path`` atomically (temporary file, then rename)."""
-    from aeroservo.cases import write_text_atomic
+    from aeroservo.studies.cases import write_text_atomic
 
     text = dumps_model(uav)
     p = Path(path)

@@ -1,6 +1,6 @@
 """The maneuver studies of the reference paper on the example UAV (Secs. IV-VI, Figs. 4, 6-8).
 
-Every scenario starts from the trimmed 1-g level flight (:func:`aeroservo.models.uav_trim.
+Every scenario starts from the trimmed 1-g level flight (:func:`aeroservo.studies.trim.
 uav_trim`, free play included, commanded symmetric aileron -0.5 deg) and is simulated
 relative to it (Eq. 11): zero initial states and inputs, the free play of each aileron
 shifted by its trimmed spring deformation (:meth:`aeroservo.nonlinear.FreePlay.trimmed`).
@@ -161,19 +161,19 @@ def uav_study(plants=None, *, speed: float = DEFAULT_SPEED,
               gap_deg: float | tuple[float, float] = DEFAULT_GAP_DEG,
               aileron_command_deg: float = DEFAULT_AILERON_DEG) -> UAVStudy:
     """Plant, trim with free play and PI design at one speed (m/s); ``plants`` from
-    :func:`aeroservo.models.uav_ase.uav_plants` with ``rfa="minimum_state"`` (built when
+    :func:`aeroservo.studies.flutter.uav_plants` with ``rfa="minimum_state"`` (built when
     None). ``gap_deg``: one free-play half-gap for both actuators or (right, left); unequal
     ones are trimmed on the asymmetric route (differential aileron command balancing the
     rolling moment)."""
     from aeroservo.control.design import design_pi
-    from aeroservo.models.uav_trim import uav_trim
+    from aeroservo.studies.trim import uav_trim
 
     speed = positive_number("speed (m/s)", speed)
     gap, gap_left = _study_gaps(gap_deg)
     cmd = math.radians(real_number("aileron_command_deg", aileron_command_deg))
     if plants is None:
         from aeroservo.models import build_uav
-        from aeroservo.models.uav_ase import uav_plants
+        from aeroservo.studies.flutter import uav_plants
 
         plants = uav_plants(build_uav(), rfa="minimum_state")
     with warnings.catch_warnings():
@@ -193,7 +193,7 @@ def uav_study(plants=None, *, speed: float = DEFAULT_SPEED,
     unstable = ev[(ev.real > 0) & (ev.imag > 0)]
     f_dis = float(abs(unstable[np.argmax(unstable.real)].imag) / (2 * np.pi)) if unstable.size \
         else float("nan")
-    from aeroservo.models.uav_ase import flutter_study
+    from aeroservo.studies.flutter import flutter_study
 
     pts = [p for c in flutter_study(plants, symmetries=("symmetric",),
                                     actuators=("disconnected",))

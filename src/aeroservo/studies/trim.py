@@ -90,7 +90,7 @@ class UAVStatics:
 def _source(plants_or_uav, cache):
     """(uav, bases, gafs) from UAVPlants, a UAV or a built-in model name."""
     from aeroservo.models.uav import UAV
-    from aeroservo.models.uav_ase import UAVPlants
+    from aeroservo.studies.flutter import UAVPlants
 
     if isinstance(plants_or_uav, str):
         from aeroservo.models.registry import get_model
@@ -228,7 +228,7 @@ def uav_trim(plants_or_uav, speed: float = 25.0, density: float = DENSITY, *,
 
     Parameters
     ----------
-    plants_or_uav : :class:`~aeroservo.models.uav_ase.UAVPlants` (their bases and GAFs at
+    plants_or_uav : :class:`~aeroservo.studies.flutter.UAVPlants` (their bases and GAFs at
         k = 0), a :class:`~aeroservo.models.uav.UAV` (bases built, GAFs computed at k = 0
         only) or a built-in model name.
     speed, density : flight condition (m/s, kg/m^3), default 25 m/s at sea level.

@@ -134,7 +134,7 @@ def _stage_rfa(res: DemoResult, uav, holder: dict) -> None:
     error and that of the relatively weighted fits the plants use. The Minimum-State plants
     of the trim and scenarios are built here and their fits reused."""
     from aeroservo.models.uav_aero import fit_rfa, rfa_methods
-    from aeroservo.models.uav_ase import uav_plants
+    from aeroservo.studies.flutter import uav_plants
     from aeroservo.plots import plot_gaf_fit
 
     plants = uav_plants(uav, rfa="minimum_state", cache=res.inputs["cache"])
@@ -168,7 +168,7 @@ def _pk_worker(conn, cache: str | None, speeds: list[float]) -> None:
 
     from aeroservo._blas import single_thread_blas
     from aeroservo.models.registry import get_model
-    from aeroservo.models.uav_ase import pk_case, uav_plants
+    from aeroservo.studies.flutter import pk_case, uav_plants
 
     try:
         with single_thread_blas(), warnings.catch_warnings():
@@ -225,9 +225,9 @@ def _stage_flutter(res: DemoResult, uav, holder: dict) -> None:
     """As ``aeroservo flutter uav --plot DIR``: state-space study and figures (the p-k check
     runs in a second process, started before the ``rfa`` stage and collected by ``pk``)."""
     from aeroservo.cli import _structural_branches
-    from aeroservo.models.uav_ase import flutter_study, uav_plants
+    from aeroservo.studies.flutter import flutter_study, uav_plants
     from aeroservo.plots import plot_root_locus, plot_vg_vf
-    from aeroservo.results import scenario_key
+    from aeroservo.io.results import scenario_key
 
     speeds = _flutter_speeds()
     plants = uav_plants(uav, cache=res.inputs["cache"])
@@ -252,7 +252,7 @@ def _stage_flutter(res: DemoResult, uav, holder: dict) -> None:
 
 
 def _stage_trim(res: DemoResult, holder: dict) -> None:
-    from aeroservo.models.uav_scenarios import uav_study
+    from aeroservo.studies.scenarios import uav_study
 
     res.study = uav_study(holder.pop("plants_minimum_state"), speed=res.inputs["speed"],
                           gap_deg=res.inputs["gap_deg"],
@@ -260,9 +260,9 @@ def _stage_trim(res: DemoResult, holder: dict) -> None:
 
 
 def _stage_scenarios(res: DemoResult) -> None:
-    from aeroservo.models.uav_scenarios import SCENARIOS, run_scenario
+    from aeroservo.studies.scenarios import SCENARIOS, run_scenario
     from aeroservo.plots import plot_maneuver
-    from aeroservo.results import scenario_key
+    from aeroservo.io.results import scenario_key
 
     i = res.inputs
     for name in SCENARIOS:
@@ -274,7 +274,7 @@ def _stage_scenarios(res: DemoResult) -> None:
                     sr.result, title=f"UAV {name}, {i['speed']:g} m/s, free play "
                     f"+-{i['gap_deg']:g} deg", path=p))
     # LCO amplitude against speed of the free aircraft (no trim, no control)
-    from aeroservo.models.uav_scenarios import lco_speed_sweep
+    from aeroservo.studies.scenarios import lco_speed_sweep
     from aeroservo.plots import plot_lco_amplitude
 
     res.lco_sweep = lco_speed_sweep(res.study.plants, gap_deg=i["gap_deg"])
@@ -289,7 +289,7 @@ def _stage_scenarios(res: DemoResult) -> None:
 
 def _stage_files(res: DemoResult) -> None:
     from aeroservo.report.html import render_report, write_text_atomic
-    from aeroservo.results import build_dataset, write_dataset
+    from aeroservo.io.results import build_dataset, write_dataset
 
     i = res.inputs
     attrs = {

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure, SubFigure
 
     from aeroservo.aero.gaf import GAF
-    from aeroservo.models.uav_ase import FlutterCase
+    from aeroservo.studies.flutter import FlutterCase
 
 __all__ = [
     "DPI",
@@ -476,7 +476,7 @@ def plot_flutter_cases(
     Parameters
     ----------
     cases : sequence of FlutterCase
-        Configurations (e.g. :func:`aeroservo.models.uav_ase.flutter_study`); their
+        Configurations (e.g. :func:`aeroservo.studies.flutter.flutter_study`); their
         ``points`` are marked in red, their ``extrapolated`` points (reduced frequency beyond
         the fitted range) in grey.
     loci : sequence of RootLocus
@@ -985,7 +985,7 @@ def plot_lco_amplitude(rows, *, gap_deg: float | None = None,
                        flutter_speed: float | None = None, title: str | None = None,
                        path: PathLike | None = None) -> Figure:
     """LCO amplitude (deg, right and left aileron) and frequency (Hz) against airspeed (m/s)
-    from :func:`aeroservo.models.uav_scenarios.lco_speed_sweep` rows; the half-gap and the
+    from :func:`aeroservo.studies.scenarios.lco_speed_sweep` rows; the half-gap and the
     linear disconnected-actuator flutter speed are marked when given. Speeds without an
     oscillation (status other than lco/irregular/growing) are drawn at zero amplitude."""
     if not rows:

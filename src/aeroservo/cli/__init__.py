@@ -300,7 +300,7 @@ def flutter(
 
     from aeroservo.errors import ModelError
     from aeroservo.models.registry import get_model
-    from aeroservo.models.uav_ase import flutter_study, pk_case, uav_plants
+    from aeroservo.studies.flutter import flutter_study, pk_case, uav_plants
 
     if not (0.0 < v_min < v_max) or dv <= 0.0:
         raise ModelError(f"speed range {v_min}..{v_max} step {dv} m/s: need 0 < v_min < v_max "
@@ -358,8 +358,8 @@ SIMULATE_MODELS = ("conner1997", "uav")
 
 
 def _write_text_atomic(path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (:func:`aeroservo._io.write_text_atomic`)."""
-    from aeroservo._io import write_text_atomic
+    """Write ``text`` to ``path`` atomically (:func:`aeroservo.io.atomic.write_text_atomic`)."""
+    from aeroservo.io.atomic import write_text_atomic
 
     write_text_atomic(path, text)
 
@@ -472,7 +472,7 @@ def _simulate_uav(scenario: str | None, speed: float, duration: float | None, ga
     import math
 
     from aeroservo.errors import ModelError
-    from aeroservo.models.uav_scenarios import SCENARIOS, run_scenario, uav_study
+    from aeroservo.studies.scenarios import SCENARIOS, run_scenario, uav_study
 
     if scenario is None:
         raise ModelError(f"simulate uav: --scenario is required (one of {list(SCENARIOS)})")
@@ -577,10 +577,10 @@ def run_case_command(
     and its line, exit 2, nothing written). Writes into --out, atomically and only when every
     run succeeded: summary.json (trim, controller and margins, LCO of each aileron's spring
     deformation, peaks) and time_history_<speed>mps.csv per speed. Schema: the module
-    aeroservo.cases and examples/uav_roll_maneuver.toml."""
+    aeroservo.studies.cases and examples/uav_roll_maneuver.toml."""
     from pathlib import Path
 
-    from aeroservo.cases import read_case, run_case
+    from aeroservo.studies.cases import read_case, run_case
 
     spec = read_case(case)
     out_dir = Path(out) if out else Path(f"{Path(case).stem}-results")
@@ -623,7 +623,7 @@ def model_write(
     from pathlib import Path
 
     from aeroservo.errors import ModelError
-    from aeroservo.models.model_file import write_model_file
+    from aeroservo.io.model_file import write_model_file
     from aeroservo.models.registry import get_model
 
     uav = get_model(model)
@@ -640,7 +640,7 @@ def model_check(
 ) -> None:
     """Read and validate a model file; print its size and natural frequencies (Hz) of the
     symmetric and antisymmetric half models (fictitious-mass basis, soft actuator)."""
-    from aeroservo.models.model_file import read_model_file
+    from aeroservo.io.model_file import read_model_file
 
     uav = read_model_file(path)
     d = uav.definition
@@ -673,7 +673,7 @@ def demo(
         TimeElapsedColumn,
     )
 
-    from aeroservo.report.demo import STAGES, run_demo, summary_lines
+    from aeroservo.studies.demo import STAGES, run_demo, summary_lines
 
     con = _console()
     t_start = time.perf_counter()
@@ -719,7 +719,7 @@ def trim(
     import math
 
     from aeroservo.models.registry import get_model
-    from aeroservo.models.uav_trim import uav_trim
+    from aeroservo.studies.trim import uav_trim
 
     uav = get_model(model)
     gap = None if no_free_play else gap_deg

@@ -36,7 +36,7 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
 
     [simulation]                # exactly one of scenario / [simulation.command]
     scenario = "roll-maneuver"  # open-loop-step, roll-step-linear, roll-step-freeplay,
-                                # roll-maneuver (aeroservo.models.uav_scenarios)
+                                # roll-maneuver (aeroservo.studies.scenarios)
     duration = 20.0             # s (default: the scenario's, or the last command time)
     output_rate = 200.0         # output samples per second, Hz (default 500)
 
@@ -53,7 +53,7 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
     csv = true                  # write the time histories (default true)
 
 **Right and left free play.** Each actuator has its own half-gap. With different gaps the 1-g
-trim (:func:`~aeroservo.models.uav_trim.uav_trim`, asymmetric route) also solves for the
+trim (:func:`~aeroservo.studies.trim.uav_trim`, asymmetric route) also solves for the
 differential aileron command (right delta_cmd + delta_diff, left delta_cmd - delta_diff,
 what a roll-rate controller's integrator holds at zero roll rate) that balances the rolling
 moment; each aileron's free play is then shifted by its own trimmed deformation (Eq. 11). A
@@ -76,9 +76,9 @@ from typing import Any
 
 import numpy as np
 
-from aeroservo._io import write_text_atomic
+from aeroservo.io.atomic import write_text_atomic
 from aeroservo.errors import ExtrapolationWarning, ModelError
-from aeroservo.models.model_file import Reader, TomlSource
+from aeroservo.io.model_file import Reader, TomlSource
 
 __all__ = ["CaseSpec", "read_case", "run_case", "write_text_atomic"]
 
@@ -177,7 +177,7 @@ def read_case(path: str | Path) -> CaseSpec:
         model_file = Path(f) if Path(f).is_absolute() else src.path.parent / f
         if not model_file.is_file():
             raise src.error(("model", "file"), f"model file {str(model_file)!r} not found")
-        from aeroservo.models.model_file import read_model_file
+        from aeroservo.io.model_file import read_model_file
 
         read_model_file(model_file)  # validated now, before anything runs (errors: its lines)
 
@@ -333,14 +333,14 @@ def case_plants(spec: CaseSpec):
     """The Minimum-State plants of the case's model (built once per process and model)."""
     key = _model_key(spec)
     if key not in _PLANTS:
-        from aeroservo.models.uav_ase import uav_plants
+        from aeroservo.studies.flutter import uav_plants
 
         if spec.model_file is None:
             from aeroservo.models.registry import get_model
 
             uav = get_model(spec.model_name)
         else:
-            from aeroservo.models.model_file import read_model_file
+            from aeroservo.io.model_file import read_model_file
 
             uav = read_model_file(spec.model_file)
         _PLANTS[key] = uav_plants(uav, rfa="minimum_state")
@@ -362,8 +362,8 @@ def _study(spec: CaseSpec, plants, speed: float):
     from aeroservo.control.design import design_pi
     from aeroservo.control.loop import loop_transfer
     from aeroservo.control.margins import loop_margins
-    from aeroservo.models.uav_scenarios import UAVStudy
-    from aeroservo.models.uav_trim import uav_trim
+    from aeroservo.studies.scenarios import UAVStudy
+    from aeroservo.studies.trim import uav_trim
 
     plants = dataclasses.replace(plants, density=spec.density)
     plant = plants.asymmetric(speed, "disconnected")
@@ -397,7 +397,7 @@ def _study(spec: CaseSpec, plants, speed: float):
 def _setup(spec: CaseSpec, study) -> tuple[Any, list, dict, float, dict]:
     """System, free-play elements, inputs, duration and command description of a run."""
     from aeroservo.control.loop import actuated_plant, roll_rate_loop
-    from aeroservo.models.uav_scenarios import _freeplays, scenario_setup
+    from aeroservo.studies.scenarios import _freeplays, scenario_setup
 
     if spec.scenario is not None:
         return scenario_setup(spec.scenario, study, spec.duration)

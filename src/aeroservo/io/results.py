@@ -269,7 +269,7 @@ def build_dataset(*, scenarios: Mapping[str, Any] | None = None,
     trim : TrimResult.
     lco : rows with ``scenario``, ``output``, ``amplitude_deg``, ``frequency_hz``,
         ``t_start``, ``t_end``.
-    lco_sweep : rows of :func:`aeroservo.models.uav_scenarios.lco_speed_sweep` (speed,
+    lco_sweep : rows of :func:`aeroservo.studies.scenarios.lco_speed_sweep` (speed,
         status, amplitudes in deg, frequency in Hz) on the coordinate ``lco_sweep_speed``.
     attrs : global attributes (numbers or strings; None values are left out).
     """
@@ -336,7 +336,7 @@ def write_dataset(ds, path: str | os.PathLike) -> Path:
                          f"({exc.strerror or exc})") from exc
     if target.is_dir():
         raise ModelError(f"results file {str(target)!r} is a directory")
-    from aeroservo._io import atomic_path
+    from aeroservo.io.atomic import atomic_path
 
     try:
         with atomic_path(target) as tmp:

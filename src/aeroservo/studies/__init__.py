@@ -1,0 +1,1 @@
+"""Workflows over an aircraft: flutter study, trim, maneuver scenarios, case runs, the demo."""
