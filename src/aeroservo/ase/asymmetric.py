@@ -15,6 +15,13 @@ of the physical right and left hinge moments gives the full-aircraft generalized
 generalized matrices are half the full aircraft's, hence the factor 1/2 on the inputs (the
 factor 1/2 of Eq. 10 of the paper, whose input moments are half the physical ones).
 
+Any number of actuators: a mirrored pair ``<name>`` (a spring of the right half and its image)
+gives inputs ``M_<name>_right``, ``M_<name>_left`` and outputs ``delta_a_<name>_right``,
+``delta_a_<name>_left``; a single surface in the plane (e.g. a rudder) moves in one half model
+only and gives ``M_<name>``, ``delta_a_<name>``, its input with the same factor 1/2 (the
+half model carries half its spring, mass and generalized forces). Its aerodynamic hinge moment
+``HM_<surface>`` is twice the half model's (plane boxes carry half weight in a half model).
+
 Structural outputs: a node of the right half gives ``<output>`` = symmetric + antisymmetric
 part, its mirror image ``<output>_left`` = parity x (symmetric - antisymmetric part), with the
 parity of the component under reflection in y = 0 (+1 for tx, tz, ry; -1 for ty, rx, rz). Nodes
@@ -25,107 +32,144 @@ roll rate ``rx_dot`` of a centre-line sensor comes from the antisymmetric modes 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
+from aeroservo.ase.plant import NodeOutput
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ModelError
-from aeroservo.rfa import RFA
-from aeroservo.structure.modes import ModalBasis
 from aeroservo.structure.symmetry import PARITY
 
-__all__ = ["asymmetric_plant"]
+__all__ = ["ActuatorPort", "asymmetric_plant"]
+
+
+@dataclass(frozen=True)
+class ActuatorPort:
+    """How an actuator appears in the half-model plants: its signal ``name`` (half-plant
+    input ``M_<name>``, output ``delta_a_<name>``), its hinge-moment output ``hinge_moment``
+    (``HM_<hinge_moment>``, or None), and ``mirrored`` (a right/left pair in both halves) or
+    the one half it moves in (``half``: ``"symmetric"`` or ``"antisymmetric"``)."""
+
+    name: str
+    mirrored: bool = True
+    half: str | None = None
+    hinge_moment: str | None = None
+
+    def __post_init__(self) -> None:
+        if not self.mirrored and self.half not in ("symmetric", "antisymmetric"):
+            raise ModelError(f"actuator {self.name!r}: a surface in the plane needs half = "
+                             f"'symmetric' or 'antisymmetric', got {self.half!r}")
 
 
 def asymmetric_plant(
-    symmetric: tuple[ModalBasis, RFA],
-    antisymmetric: tuple[ModalBasis, RFA],
+    symmetric: StateSpaceModel,
+    antisymmetric: StateSpaceModel,
     *,
-    velocity: float,
-    density: float,
-    actuator: str,
+    actuators: Sequence[ActuatorPort],
     plane_nodes: Sequence[int] = (),
     node_outputs: Sequence[NodeOutput] = (),
-    control_inputs: Sequence[str] = (),
-    damping: float | Sequence[float] = 0.0,
-    hinge_moment_names: tuple[Sequence[str] | None, Sequence[str] | None] = (None, None),
     name: str = "asymmetric plant",
 ) -> StateSpaceModel:
-    """The asymmetric aircraft plant from its symmetric and antisymmetric half models.
+    """The asymmetric aircraft plant from its symmetric and antisymmetric half-model plants.
+
+    With the half plants' inputs mapped by weights :math:`W_s, W_a` and the asymmetric
+    outputs combined from theirs by :math:`K_s, K_a`,
+
+    .. math::
+
+        A = \\mathrm{diag}(A_s, A_a),\\quad B = \\begin{bmatrix} B_s W_s \\\\ B_a W_a
+        \\end{bmatrix},\\quad C = [K_s C_s \\; K_a C_a],\\quad
+        D = K_s D_s W_s + K_a D_a W_a .
 
     Parameters
     ----------
-    symmetric, antisymmetric : (modal basis, RFA) of each half model.
-    actuator : name of the actuator spring in both bases; the plant gets inputs ``M_right``,
-        ``M_left`` (physical hinge moments, N m) and outputs ``delta_a_right``,
-        ``delta_a_left`` (hinge rotations, rad, trailing edge down positive).
-    plane_nodes : nodes in the plane y = 0 (no left image).
-    node_outputs : structural outputs (right-half or plane nodes).
-    control_inputs : control columns of the *symmetric* RFA (e.g. the stabilizer).
+    symmetric, antisymmetric : half-model plants of Eq. (6) (:func:`aeroelastic_plant` with
+        ``actuator_labels``), actuators disconnected.
+    actuators : the actuators (:class:`ActuatorPort`).
+    plane_nodes : structural nodes in the plane y = 0 (no left image).
+    node_outputs : structural outputs of the half plants to combine (right-half or plane
+        nodes); a right-half node also gives ``<label>_left``.
+
+    Inputs: the actuators' hinge moments (physical, N m), then the half plants' other inputs
+    (control modes of either half). Outputs: the actuators' hinge rotations, the node
+    outputs, the hinge moments ``HM_<surface>[_right|_left]``, and the modal coordinates
+    ``s_xi_<i>``, ``a_xi_<i>``.
     """
-    (bs, rs), (ba, ra) = symmetric, antisymmetric
-    ps = aeroelastic_plant(bs, rs, velocity=velocity, density=density, actuators=[actuator],
-                           control_inputs=control_inputs, damping=damping,
-                           node_outputs=node_outputs, hinge_moment_names=hinge_moment_names[0],
-                           name="symmetric")
-    pa = aeroelastic_plant(ba, ra, velocity=velocity, density=density, actuators=[actuator],
-                           damping=damping, node_outputs=node_outputs,
-                           hinge_moment_names=hinge_moment_names[1], name="antisymmetric")
+    ps, pa = symmetric, antisymmetric
+    if ps.n_states == 0 or pa.n_states == 0:
+        raise ModelError(f"{name}: empty half-model plant")
+    halves = {"symmetric": ps, "antisymmetric": pa}
+    in_cols: list[tuple[str, dict[str, dict[str, float]]]] = []  # name -> {half: {inp: w}}
+    out_rows: list[tuple[str, dict[str, dict[str, float]]]] = []
+    act_inputs: set[str] = set()
+    for port in actuators:
+        m_in, d_out = f"M_{port.name}", f"delta_a_{port.name}"
+        hm = None if port.hinge_moment is None else f"HM_{port.hinge_moment}"
+        if port.mirrored:
+            for h in halves.values():
+                h.input_index(m_in)
+                h.output_index(d_out)
+            in_cols.append((f"{m_in}_right", {"symmetric": {m_in: 0.5},
+                                              "antisymmetric": {m_in: 0.5}}))
+            in_cols.append((f"{m_in}_left", {"symmetric": {m_in: 0.5},
+                                             "antisymmetric": {m_in: -0.5}}))
+            for label, sign in (("right", 1.0), ("left", -1.0)):
+                out_rows.append((f"{d_out}_{label}", {"symmetric": {d_out: 1.0},
+                                                      "antisymmetric": {d_out: sign}}))
+            if hm is not None:
+                for label, sign in (("right", 1.0), ("left", -1.0)):
+                    out_rows.append((f"{hm}_{label}", {"symmetric": {hm: 1.0},
+                                                       "antisymmetric": {hm: sign}}))
+        else:
+            h = halves[port.half]
+            h.input_index(m_in)
+            h.output_index(d_out)
+            in_cols.append((m_in, {port.half: {m_in: 0.5}}))
+            out_rows.append((d_out, {port.half: {d_out: 1.0}}))
+            if hm is not None:
+                out_rows.append((hm, {port.half: {hm: 2.0}}))
+        act_inputs.add(m_in)
+    for half, p in halves.items():
+        for u in p.inputs:
+            if u not in act_inputs:
+                in_cols.append((u, {half: {u: 1.0}}))
+    plane = {int(n) for n in plane_nodes}
+    for no in node_outputs:
+        out_rows.append((no.label, {"symmetric": {no.label: 1.0},
+                                    "antisymmetric": {no.label: 1.0}}))
+        if no.node not in plane:
+            par = PARITY[no.component]
+            out_rows.append((f"{no.label}_left", {"symmetric": {no.label: par},
+                                                  "antisymmetric": {no.label: -par}}))
+    for pre, half in (("s_", "symmetric"), ("a_", "antisymmetric")):
+        p = halves[half]
+        for st in p.states:
+            if st.startswith("xi_") and not st.startswith("xi_dot"):
+                out_rows.append((pre + st, {half: {st: 1.0}}))
+
+    m = len(in_cols)
+    w = {h: np.zeros((len(p.inputs), m)) for h, p in halves.items()}
+    for j, (_, parts) in enumerate(in_cols):
+        for h, terms in parts.items():
+            for u, v in terms.items():
+                w[h][halves[h].input_index(u), j] = v
+    rows = len(out_rows)
+    kk = {h: np.zeros((rows, len(p.outputs))) for h, p in halves.items()}
+    for i, (_, parts) in enumerate(out_rows):
+        for h, terms in parts.items():
+            for y, v in terms.items():
+                kk[h][i, halves[h].output_index(y)] = v
     ns, na = ps.n_states, pa.n_states
     a = np.zeros((ns + na, ns + na))
     a[:ns, :ns] = ps.A
     a[ns:, ns:] = pa.A
-    m_in = f"M_{actuator}"
-    js, ja = ps.input_index(m_in), pa.input_index(m_in)
-    ctrl = [i for i, nm in enumerate(ps.inputs) if nm != m_in]
-    b = np.zeros((ns + na, 2 + len(ctrl)))
-    b[:ns, 0] = 0.5 * ps.B[:, js]
-    b[ns:, 0] = 0.5 * pa.B[:, ja]
-    b[:ns, 1] = 0.5 * ps.B[:, js]
-    b[ns:, 1] = -0.5 * pa.B[:, ja]
-    b[:ns, 2:] = ps.B[:, ctrl]
-    inputs = ["M_right", "M_left"] + [ps.inputs[i] for i in ctrl]
-
-    rows_c: list[np.ndarray] = []
-    rows_d: list[np.ndarray] = []
-    names: list[str] = []
-
-    def combine(out: str, sign_a: float, parity: float, label: str) -> None:
-        i_s, i_a = ps.output_index(out), pa.output_index(out)
-        c = np.concatenate([parity * ps.C[i_s], parity * sign_a * pa.C[i_a]])
-        d = np.zeros(b.shape[1])
-        d[0] = parity * (0.5 * ps.D[i_s, js] + sign_a * 0.5 * pa.D[i_a, ja])
-        d[1] = parity * (0.5 * ps.D[i_s, js] - sign_a * 0.5 * pa.D[i_a, ja])
-        d[2:] = parity * ps.D[i_s, ctrl]
-        rows_c.append(c)
-        rows_d.append(d)
-        names.append(label)
-
-    combine(f"delta_{actuator}", 1.0, 1.0, "delta_a_right")
-    combine(f"delta_{actuator}", -1.0, 1.0, "delta_a_left")
-    plane = set(int(n) for n in plane_nodes)
-    for no in node_outputs:
-        combine(no.label, 1.0, 1.0, no.label)
-        if no.node not in plane:
-            combine(no.label, -1.0, PARITY[no.component], f"{no.label}_left")
-    for out in ps.outputs:
-        if out.startswith("HM_") and out in pa.outputs:
-            combine(out, 1.0, 1.0, f"{out}_right")
-            combine(out, -1.0, 1.0, f"{out}_left")
-    for pre, p, off in (("s_", ps, 0), ("a_", pa, ns)):
-        for i, st in enumerate(p.states):
-            if st.startswith("xi_") and not st.startswith("xi_dot"):
-                c = np.zeros(ns + na)
-                c[off + i] = 1.0
-                rows_c.append(c)
-                rows_d.append(np.zeros(b.shape[1]))
-                names.append(pre + st)
-    if bs.n_modes == 0 or ba.n_modes == 0:
-        raise ModelError(f"{name}: empty modal basis")
+    b = np.vstack([ps.B @ w["symmetric"], pa.B @ w["antisymmetric"]])
+    c = np.hstack([kk["symmetric"] @ ps.C, kk["antisymmetric"] @ pa.C])
+    d = kk["symmetric"] @ ps.D @ w["symmetric"] + kk["antisymmetric"] @ pa.D @ w["antisymmetric"]
     states = [f"s_{x}" for x in ps.states] + [f"a_{x}" for x in pa.states]
-    return StateSpaceModel(a, b, np.array(rows_c), np.array(rows_d), states, inputs, names,
-                           name=name,
-                           info={"velocity": float(velocity), "density": float(density),
-                                 "q": ps.info["q"], "n_states_symmetric": ns,
-                                 "n_states_antisymmetric": na, "actuator": actuator})
+    info = {"velocity": ps.info.get("velocity"), "density": ps.info.get("density"),
+            "q": ps.info.get("q"), "n_states_symmetric": ns, "n_states_antisymmetric": na,
+            "actuators": tuple(port.name for port in actuators)}
+    return StateSpaceModel(a, b, c, d, states, [n for n, _ in in_cols],
+                           [n for n, _ in out_rows], name=name, info=info)

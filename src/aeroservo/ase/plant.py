@@ -105,6 +105,7 @@ def aeroelastic_plant(
     name: str = "plant",
     k_max: float | None = None,
     control_inertia: Mapping[str, np.ndarray] | None = None,
+    actuator_labels: Sequence[str] | None = None,
 ) -> StateSpaceModel:
     """Build Eq. (6) for a modal basis and a rational approximation of its GAFs.
 
@@ -131,6 +132,9 @@ def aeroelastic_plant(
         (see :func:`aeroservo.ase.control_mode.modal_inertia_coupling`). It enters the equations
         as :math:`-M_{hc}\\ddot\\delta_c` on the right side (the control-mode approach);
         default None: aerodynamic control forces only.
+    actuator_labels : signal names of the actuators (default: the spring names); with
+        labels, the inputs are ``M_<label>`` and the outputs ``delta_a_<label>`` (the hinge
+        rotation of Eq. 8), without them ``M_<spring>`` and ``delta_<spring>``.
     """
     n = basis.n_modes
     q = dynamic_pressure(density, velocity)
@@ -210,7 +214,16 @@ def aeroelastic_plant(
                              f"got shape {m_hc.shape}")
         # M xi'' + ... = q Q xi + q Q_hc c - M_hc c''
         b[n : 2 * n, n_act + 2 * n_c + list(control_inputs).index(c_name)] -= minv @ m_hc
-    inputs = [f"M_{s}" for s in actuators]
+    if actuator_labels is None:
+        in_names = [f"M_{s}" for s in actuators]
+        out_names = [f"delta_{s}" for s in actuators]
+    else:
+        if len(actuator_labels) != len(actuators):
+            raise ModelError(f"{name}: {len(actuator_labels)} actuator labels for "
+                             f"{len(actuators)} actuators")
+        in_names = [f"M_{s}" for s in actuator_labels]
+        out_names = [f"delta_a_{s}" for s in actuator_labels]
+    inputs = list(in_names)
     inputs += list(control_inputs)
     inputs += [f"{c}_rate" for c in control_inputs]
     inputs += [f"{c}_acc" for c in control_inputs]
@@ -235,10 +248,10 @@ def aeroelastic_plant(
         e = np.zeros(ns)
         e[n + i] = 1.0
         add(f"xi_dot_{i + 1}", e)
-    for s, r in zip(actuators, rows, strict=True):
+    for s, r in zip(out_names, rows, strict=True):
         e = np.zeros(ns)
         e[0:n] = r
-        add(f"delta_{s}", e)
+        add(s, e)
     for no in node_outputs:
         r = basis.dof_row(no.node, no.component)
         e = np.zeros(ns)
@@ -282,5 +295,6 @@ def aeroelastic_plant(
         outputs=names, name=name,
         info={"velocity": float(velocity), "density": float(density), "q": q,
               "n_modes": n, "n_lag": n_lag, "reference_length": L,
-              "actuators": tuple(actuators), "control_inputs": tuple(control_inputs)},
+              "actuators": tuple(actuators if actuator_labels is None else actuator_labels),
+              "control_inputs": tuple(control_inputs)},
     )

@@ -1,5 +1,6 @@
-"""Built-in example vehicles and validation cases."""
+"""Built-in example vehicles: the reference paper's UAV, the Goland wing, Conner et al.'s
+typical section and the Hodges-Pierce typical section."""
 
-from aeroservo.models.uav import UAV, UAVParameters, build_uav
+from aeroservo.models.uav import UAVParameters, build_uav
 
-__all__ = ["UAV", "UAVParameters", "build_uav"]
+__all__ = ["UAVParameters", "build_uav"]

@@ -182,16 +182,11 @@ NODE_EA, NODE_HINGE = 1, 2
 
 
 def default_parameters_path() -> Path:
-    """``<validation dir>/conner1997/parameters.toml`` (:func:`aeroservo.validation.
-    flutter_cases.validation_dir`: ``$AEROSERVO_VALIDATION_DIR``, else the workspace's
-    ``shared/validation``) if it exists, else the copy packaged with aeroservo
-    (``aeroservo/models/data/conner1997.toml``)."""
-    from aeroservo.validation.flutter_cases import validation_dir
+    """``conner1997/parameters.toml`` of the validation data packaged with aeroservo
+    (:func:`aeroservo.validation.data.path`)."""
+    from aeroservo.validation.data import path
 
-    d = validation_dir()
-    if d is not None and (d / "conner1997" / "parameters.toml").is_file():
-        return d / "conner1997" / "parameters.toml"
-    return Path(__file__).resolve().parent / "data" / "conner1997.toml"
+    return path("conner1997", "parameters.toml")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -64,17 +64,25 @@ from aeroservo.errors import ModelError
 from aeroservo.io.toml import read_parameters
 from aeroservo.structure.model import Beam, BeamSection, Constraint, Node, StructuralModel
 from aeroservo.structure.modes import ModalBasis, normal_modes
+from aeroservo.validation.data import path as _data_path
 
 __all__ = ["GolandParameters", "GolandWing", "build_goland"]
 
 WING_PANEL = "wing"
+
+_NAMES = ("semispan", "chord", "elastic_axis", "center_of_gravity", "EI", "GJ",
+          "mass_per_length", "pitch_inertia_about_ea")
+#: ``[parameters]`` of the packaged ``goland/reference.toml`` (:mod:`aeroservo.validation.data`),
+#: the defaults of :class:`GolandParameters`
+_DEFAULTS = read_parameters(_data_path("goland", "reference.toml"), _NAMES, "Goland parameters")
 
 
 @dataclass(frozen=True)
 class GolandParameters:
     """Geometry, stiffness and inertia of the Goland wing (SI units; Goland 1945).
 
-    Defaults are the values of ``validation/goland/reference.toml`` ``[parameters]``.
+    Defaults are the values of ``[parameters]`` of the packaged ``goland/reference.toml``
+    (:mod:`aeroservo.validation.data`).
 
     Parameters
     ----------
@@ -92,14 +100,14 @@ class GolandParameters:
         Mass moment of inertia per length about the elastic axis, kg m^2/m.
     """
 
-    semispan: float = 6.096
-    chord: float = 1.8288
-    elastic_axis: float = 0.33
-    center_of_gravity: float = 0.43
-    EI: float = 9.77e6
-    GJ: float = 0.987e6
-    mass_per_length: float = 35.71
-    pitch_inertia_about_ea: float = 8.64
+    semispan: float = _DEFAULTS["semispan"]
+    chord: float = _DEFAULTS["chord"]
+    elastic_axis: float = _DEFAULTS["elastic_axis"]
+    center_of_gravity: float = _DEFAULTS["center_of_gravity"]
+    EI: float = _DEFAULTS["EI"]
+    GJ: float = _DEFAULTS["GJ"]
+    mass_per_length: float = _DEFAULTS["mass_per_length"]
+    pitch_inertia_about_ea: float = _DEFAULTS["pitch_inertia_about_ea"]
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -57,6 +57,7 @@ from aeroservo.aero.theodorsen import TheodorsenSection
 from aeroservo.errors import ModelError
 from aeroservo.io.toml import read_parameters
 from aeroservo.rfa import RFA
+from aeroservo.validation.data import path as _data_path
 
 __all__ = [
     "HODGES_PIERCE_PARAMETERS",
@@ -68,15 +69,12 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-#: Parameters of the Hodges & Pierce (2011, ch. 5) flutter example: a, x_theta, mu, r2, sigma.
-#: The same numbers are in ``validation/hodges_pierce/reference.toml``.
-HODGES_PIERCE_PARAMETERS: tuple[tuple[str, float], ...] = (
-    ("a", -0.2),
-    ("x_theta", 0.1),
-    ("mu", 20.0),
-    ("r2", 0.24),
-    ("sigma", 0.4),
-)
+#: Parameters of the Hodges & Pierce (2011, ch. 5) flutter example: a, x_theta, mu, r2, sigma,
+#: read from ``[parameters]`` of the packaged ``hodges_pierce/reference.toml``
+#: (:mod:`aeroservo.validation.data`).
+HODGES_PIERCE_PARAMETERS: tuple[tuple[str, float], ...] = tuple(read_parameters(
+    _data_path("hodges_pierce", "reference.toml"), ("a", "x_theta", "mu", "r2", "sigma"),
+    "Hodges & Pierce parameters").items())
 
 
 

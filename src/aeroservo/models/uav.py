@@ -46,17 +46,13 @@ for the same accuracy.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, field
-from typing import Literal
+from dataclasses import dataclass
 
 import numpy as np
 
-from aeroservo.aero.geometry import AeroModel
-from aeroservo.aero.spline import BeamSpline
+from aeroservo.ase.aircraft import Actuator, Aircraft, GafSettings, Sensor, TrimControl
 from aeroservo.errors import ModelError
-from aeroservo.structure.fictitious import FictitiousMassBasis
 from aeroservo.structure.model import (
     Beam,
     BeamSection,
@@ -64,17 +60,14 @@ from aeroservo.structure.model import (
     Dof,
     Node,
     RigidLink,
-    ScalarMass,
     ScalarSpring,
     StructuralModel,
 )
-from aeroservo.structure.modes import ModalBasis, normal_modes
-from aeroservo.structure.symmetry import Symmetry, half_model, mirror
 
-__all__ = ["UAV", "UAVParameters", "build_uav"]
+__all__ = ["UAVParameters", "build_uav"]
 
-ACTUATOR = "aileron_actuator"
-FICTITIOUS_MASS = "aileron_fictitious_inertia"
+#: the actuator spring between the aileron and the wing
+ACTUATOR_SPRING = "aileron_actuator"
 
 
 @dataclass(frozen=True)
@@ -150,62 +143,15 @@ class UAVParameters:
                              "semispan")
 
 
-@dataclass(frozen=True)
-class UAV:
-    """The example UAV: its right-half definition and the items the analyses refer to."""
-
-    params: UAVParameters
-    definition: StructuralModel  #: right half, plane items with full properties
-    actuator: str = ACTUATOR  #: name of the actuator's rotational spring
-    sensor_node: int = 0  #: centre-line node near the CG (roll-rate sensor)
-    wing_hinge_node: int = 0  #: wing node of the actuator
-    aileron_hinge_node: int = 0  #: aileron node of the actuator
-    stabilizer_root_node: int = 0
-    wing_nodes: tuple[int, ...] = ()
-    aileron_nodes: tuple[int, ...] = ()
-    stabilizer_nodes: tuple[int, ...] = ()
-    fuselage_nodes: tuple[int, ...] = ()
-    fin_nodes: tuple[int, ...] = field(default=())
-    aero: AeroModel | None = None  #: lifting surfaces (right half and plane)
-    splines: tuple[BeamSpline, ...] = ()  #: box-to-structure splines
-
-    def fictitious_mass(self) -> ScalarMass:
-        """The fictitious inertia m_f on the actuator's relative rotation delta_s."""
-        s = self.definition.spring(self.actuator)
-        return ScalarMass(5001, s.dof1, self.params.fictitious_inertia, s.dof2,
-                          name=FICTITIOUS_MASS)
-
-    def with_stiffness(self, stiffness: float | Literal["soft", "nominal"]) -> StructuralModel:
-        """Right-half definition with the actuator stiffness set (N m/rad)."""
-        k = {"soft": self.params.k_soft, "nominal": self.params.k_nominal}.get(stiffness,
-                                                                                 stiffness)
-        return self.definition.with_spring_stiffness(self.actuator, float(k))
-
-    def half(self, symmetry: Symmetry, stiffness: float | str = "soft") -> StructuralModel:
-        """Half model with the symmetric or antisymmetric boundary condition."""
-        return half_model(self.with_stiffness(stiffness), symmetry)
-
-    def full(self, stiffness: float | str = "soft") -> StructuralModel:
-        """The full-span free aircraft."""
-        return mirror(self.with_stiffness(stiffness))
-
-    def fm_basis(self, symmetry: Symmetry, n_modes: int = 17) -> FictitiousMassBasis:
-        """Fictitious-mass basis of a half model, with the soft actuator (Eq. 1)."""
-        model = self.half(symmetry, "soft")
-        return FictitiousMassBasis.build(model, n_modes, [self.fictitious_mass()])
-
-    def direct_modes(self, symmetry: Symmetry, stiffness: float | str,
-                     n_modes: int = 17) -> ModalBasis:
-        """Normal modes of a half model computed directly (no fictitious mass)."""
-        return normal_modes(self.half(symmetry, stiffness), n_modes)
-
-
 def _stations(start: float, end: float, n: int) -> np.ndarray:
     return np.linspace(start, end, n + 1)
 
 
-def build_uav(params: UAVParameters | None = None) -> UAV:
-    """Build the example UAV from its parameters (defaults: the tuned vehicle)."""
+def build_uav(params: UAVParameters | None = None) -> Aircraft:
+    """Build the example UAV from its parameters (defaults: the tuned vehicle) as an
+    :class:`~aeroservo.ase.aircraft.Aircraft`: one mirrored actuator ``aileron`` (spring
+    ``aileron_actuator``, free play 0.001 N m/rad, nominal 30 N m/rad, m_f = 100 kg m^2), the
+    roll-rate sensor ``roll_rate`` and the all-moving stabilizer as a kinematic trim control."""
     p = params or UAVParameters()
     nodes: list[Node] = []
     beams: list[Beam] = []
@@ -277,7 +223,7 @@ def build_uav(params: UAVParameters | None = None) -> UAV:
                                            - p.actuator_station)))]
     # relative rotation delta_s = ry(aileron) - ry(wing): trailing edge down is positive
     # (a positive ry rotates +x (aft) towards -z (down))
-    spring = ScalarSpring(3001, Dof(ail_act, 5), p.k_nominal, Dof(wing_act, 5), name=ACTUATOR)
+    spring = ScalarSpring(3001, Dof(ail_act, 5), p.k_nominal, Dof(wing_act, 5), name=ACTUATOR_SPRING)
 
     # ---- vertical tail (in the plane) --------------------------------------------------
     tail = node_at_x[p.tail_x]
@@ -313,19 +259,28 @@ def build_uav(params: UAVParameters | None = None) -> UAV:
         rigid_links=tuple(links),
         name="uav",
     )
-    uav = UAV(
-        params=p,
-        definition=definition,
-        sensor_node=root,
-        wing_hinge_node=wing_act,
-        aileron_hinge_node=ail_act,
-        stabilizer_root_node=stab_root,
-        wing_nodes=tuple(wing_ids),
-        aileron_nodes=tuple(ail_ids),
-        stabilizer_nodes=tuple(stab_ids),
-        fuselage_nodes=tuple(fus_ids),
-        fin_nodes=tuple(fin_ids),
+    from aeroservo.models.uav_aero import (
+        AILERON,
+        DENSITY,
+        MACH,
+        REDUCED_FREQUENCIES,
+        STABILIZER,
+        uav_aero_model,
+        uav_splines,
     )
-    from aeroservo.models.uav_aero import uav_aero_model, uav_splines
 
-    return dataclasses.replace(uav, aero=uav_aero_model(p), splines=uav_splines(uav))
+    roles = {"wing": tuple(wing_ids), "aileron": tuple(ail_ids),
+             "stabilizer": tuple(stab_ids), "fin": tuple(fin_ids)}
+    return Aircraft(
+        name="uav",
+        structure=definition,
+        aero=uav_aero_model(p),
+        splines=uav_splines(roles),
+        actuators=(Actuator("aileron", ACTUATOR_SPRING, AILERON, k_nominal=p.k_nominal,
+                            k_free_play=p.k_soft, fictitious_inertia=p.fictitious_inertia),),
+        # the roll-rate sensor at the wing-root node of the fuselage, near the CG
+        sensors=(Sensor("roll_rate", root, 4, "velocity"),),
+        trim_controls=(TrimControl(STABILIZER, "symmetric"),),
+        gaf=GafSettings(REDUCED_FREQUENCIES, mach=MACH, density=DENSITY, n_modes=17),
+        description="example control-augmented UAV of the reference paper (6 m span)",
+    )

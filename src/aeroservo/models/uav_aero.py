@@ -28,13 +28,7 @@ __all__ = [
     "MACH",
     "REDUCED_FREQUENCIES",
     "STABILIZER",
-    "WEIGHT_FLOOR",
-    "control_columns",
-    "fit_rfa",
-    "rfa_methods",
-    "rfa_weights",
     "uav_aero_model",
-    "uav_gafs",
     "uav_splines",
 ]
 
@@ -111,14 +105,15 @@ def uav_aero_model(p, chord_boxes=None) -> AeroModel:
     )
 
 
-def uav_splines(uav) -> tuple[BeamSpline, ...]:
-    """Beam splines of the UAV's surfaces onto its structural nodes."""
+def uav_splines(nodes) -> tuple[BeamSpline, ...]:
+    """Beam splines of the UAV's surfaces onto its structural nodes (``nodes``: the node ids
+    of the ``"wing"``, ``"aileron"``, ``"stabilizer"`` and ``"fin"`` beams, in order)."""
     return (
-        BeamSpline("wing", ("wing inboard", "wing outboard"), uav.wing_nodes,
+        BeamSpline("wing", ("wing inboard", "wing outboard"), nodes["wing"],
                    exclude_controls=(AILERON,)),
-        BeamSpline("aileron", ("wing outboard",), uav.aileron_nodes, control=AILERON),
-        BeamSpline("stabilizer", ("horizontal tail",), uav.stabilizer_nodes),
-        BeamSpline("fin", ("vertical tail",), uav.fin_nodes),
+        BeamSpline("aileron", ("wing outboard",), nodes["aileron"], control=AILERON),
+        BeamSpline("stabilizer", ("horizontal tail",), nodes["stabilizer"]),
+        BeamSpline("fin", ("vertical tail",), nodes["fin"]),
     )
 
 
@@ -130,79 +125,3 @@ REDUCED_FREQUENCIES = (0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0
 MACH = 0.0
 #: sea-level air density (kg/m^3)
 DENSITY = 1.225
-
-
-def control_columns(symmetry: str) -> tuple[str, ...]:
-    """Kinematic control inputs of each half model: the stabilizer (symmetric only)."""
-    return (STABILIZER,) if symmetry == "symmetric" else ()
-
-
-def uav_gafs(uav, *, n_modes: int = 17, k=REDUCED_FREQUENCIES, cache="default",
-             symmetries=("symmetric", "antisymmetric")) -> dict:
-    """GAFs of the UAV's FM-cleaned soft-actuator bases (the plant bases), per half model:
-    columns are the modes and the stabilizer (symmetric), rows the modes and the aileron
-    hinge moment."""
-    from aeroservo.aero.gaf import generalized_aero_forces
-
-    out = {}
-    for sym in symmetries:
-        model = uav.half(sym, "soft")
-        basis = uav.fm_basis(sym, n_modes).modal_model(name=f"uav {sym} FM cleaned")
-        out[sym] = generalized_aero_forces(
-            uav.aero, uav.splines, model, basis, sym, mach=MACH, k=k,
-            control_columns=control_columns(sym), hinge_moment_rows=(AILERON,), cache=cache,
-        )
-    return out
-
-
-def rfa_methods() -> dict:
-    """The UAV's rational approximations: Roger with 4 optimized lag roots (4 lag states per
-    GAF column), Minimum-State with 8 lag states (compact simulation plants), and, for the
-    flutter analysis, Roger with 6 optimized lags (its flutter speeds agree with the p-k
-    method on the tabulated data within 0.6 %, those of the 4-lag fit within 3 %, wherever
-    the p-k mode tracking finds the point: it misses the slow antisymmetric free-aileron
-    instability near 6-10 m/s, k = 0.22, that the 6-lag plant shows)."""
-    from aeroservo.rfa import MinimumState, Roger
-
-    return {"roger": Roger(n_lags=4, optimize_roots=True),
-            "minimum_state": MinimumState(n_lags=8),
-            "flutter": Roger(n_lags=6, optimize_roots=True)}
-
-
-#: floor of the relative weights, as a fraction of each term's largest magnitude
-WEIGHT_FLOOR = 0.2
-
-
-def rfa_weights(q):
-    r"""Weights of the UAV's fits: each data point relative to its own magnitude, with a floor
-    of ``WEIGHT_FLOOR`` times the term's largest magnitude,
-    :math:`w_{ij}(k) = 1 / (|Q_{ij}(k)| + 0.2 \max_k |Q_{ij}|)`. Unit weights fit the large
-    high-k terms best but leave the small low-k forces of the rigid-body and aileron modes
-    poorly fitted, which shows as spurious real roots (rigid heave-pitch) and slow
-    oscillatory instabilities (free aileron and roll) that the p-k method on the tabulated
-    data does not have."""
-    import numpy as np
-
-    mag = np.abs(q).max(axis=0)
-    return 1.0 / (np.abs(q) + WEIGHT_FLOOR * mag[None] + 1e-300)
-
-
-def fit_rfa(gaf, method, weights: str = "relative"):
-    """Fit a GAF with the steady data matched exactly (k = 0 constraint).
-
-    ``weights="relative"`` (the plants' choice, :func:`rfa_weights`) keeps the rigid-body and
-    free-aileron dynamics right; ``"unit"`` minimizes exactly the reported error (Frobenius
-    over all terms and k) and is what the fit-quality figures of ``aeroservo rfa`` use."""
-    import numpy as np
-
-    from aeroservo.errors import ModelError
-    from aeroservo.rfa import Constraints
-
-    if weights == "relative":
-        w = rfa_weights(gaf.Q)
-    elif weights == "unit":
-        w = np.ones(gaf.Q.shape)
-    else:
-        raise ModelError(f"weights {weights!r}: expected 'relative' or 'unit'")
-    return method.fit(gaf.k, gaf.Q, gaf.reference_length, constraints=Constraints(steady=True),
-                      weights=w)

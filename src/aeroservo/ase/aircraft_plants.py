@@ -1,0 +1,233 @@
+"""Modal bases, GAFs, rational approximations and state-space plants of an :class:`Aircraft`.
+
+The plant bases are the fictitious-mass bases cleaned for every actuator's free-play
+stiffness (:meth:`Aircraft.plant_basis`), so that one basis and one rational approximation
+serve every actuator stiffness: an actuator is *disconnected* as it stands and *connected* by
+the feedback :math:`M = -(k_{nominal} - k_{free\\,play})\\,\\delta_a` (Eq. 10 with zero free
+play).
+
+Actuator configurations are named by strings: ``"connected"`` (every actuator at its nominal
+stiffness), ``"disconnected"`` (every actuator free) and ``"<name> disconnected"`` (that one
+free, the others connected); or given as the collection of the disconnected actuators' names.
+
+Rational approximations (:func:`fit_rfa`) match the steady data exactly (k = 0 constraint) and
+weight each data point relative to its magnitude (:func:`rfa_weights`): Roger's method with
+optimized lags for flutter (``"flutter"``) and as a plain plant (``"roger"``), the
+Minimum-State method for compact simulation plants (``"minimum_state"``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from aeroservo._blas import single_thread_blas
+from aeroservo.aero.gaf import GAF, generalized_aero_forces
+from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft, node_outputs
+from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
+from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
+from aeroservo.ase.statespace import StateSpaceModel
+from aeroservo.errors import ModelError
+from aeroservo.rfa import RFA, Constraints, MinimumState, Roger
+from aeroservo.structure.modes import ModalBasis
+from aeroservo.structure.symmetry import Symmetry
+
+__all__ = ["RFA_KINDS", "AircraftPlants", "aircraft_gafs", "aircraft_plants", "configurations",
+           "disconnected_set", "fit_rfa", "rfa_methods", "rfa_weights"]
+
+RfaKind = Literal["flutter", "roger", "minimum_state"]
+RFA_KINDS: tuple[str, ...] = ("flutter", "roger", "minimum_state")
+Configuration = str | Collection[str]
+
+
+def rfa_methods(aircraft: Aircraft) -> dict:
+    """The aircraft's rational approximations by kind (its :class:`RfaSettings`)."""
+    s = aircraft.rfa
+    return {"roger": Roger(n_lags=s.roger_lags, optimize_roots=True),
+            "minimum_state": MinimumState(n_lags=s.minimum_state_lags),
+            "flutter": Roger(n_lags=s.flutter_lags, optimize_roots=True)}
+
+
+def rfa_weights(q: np.ndarray, floor: float = 0.2) -> np.ndarray:
+    r"""Weights of a fit: each data point relative to its own magnitude, with a floor of
+    ``floor`` times the term's largest magnitude,
+    :math:`w_{ij}(k) = 1 / (|Q_{ij}(k)| + f \max_k |Q_{ij}|)`. Unit weights fit the large
+    high-k terms best but leave the small low-k forces of the rigid-body and free-surface
+    modes poorly fitted, which shows as spurious real roots (rigid heave-pitch) and slow
+    oscillatory instabilities that the p-k method on the tabulated data does not have."""
+    mag = np.abs(q).max(axis=0)
+    return 1.0 / (np.abs(q) + floor * mag[None] + 1e-300)
+
+
+def fit_rfa(gaf: GAF, method, weights: str = "relative", *, floor: float = 0.2) -> RFA:
+    """Fit a GAF with the steady data matched exactly (k = 0 constraint).
+
+    ``weights="relative"`` (the plants' choice, :func:`rfa_weights`) keeps the rigid-body and
+    free-surface dynamics right; ``"unit"`` minimizes exactly the reported error (Frobenius
+    over all terms and k)."""
+    if weights == "relative":
+        w = rfa_weights(gaf.Q, floor) if floor > 0 else np.ones(gaf.Q.shape)
+    elif weights == "unit":
+        w = np.ones(gaf.Q.shape)
+    else:
+        raise ModelError(f"weights {weights!r}: expected 'relative' or 'unit'")
+    return method.fit(gaf.k, gaf.Q, gaf.reference_length, constraints=Constraints(steady=True),
+                      weights=w)
+
+
+def aircraft_gafs(aircraft: Aircraft, *, bases: Mapping[str, ModalBasis] | None = None,
+                  k: Sequence[float] | None = None, cache="default",
+                  symmetries: Sequence[str] = SYMMETRIES) -> dict[str, GAF]:
+    """GAFs of the plant bases, per half model: columns the modes and the half's kinematic
+    trim controls, rows the modes and the hinge moments of the actuators moving in it."""
+    out = {}
+    for sym in symmetries:
+        model = aircraft.half(sym, "free_play")
+        basis = bases[sym] if bases is not None else aircraft.plant_basis(sym)
+        out[sym] = generalized_aero_forces(
+            aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
+            k=aircraft.gaf.reduced_frequencies if k is None else k,
+            control_columns=aircraft.trim_columns(sym),
+            hinge_moment_rows=aircraft.hinge_moment_rows(sym), cache=cache)
+    return out
+
+
+def disconnected_set(aircraft: Aircraft, config: Configuration) -> frozenset[str]:
+    """The actuators left free by a configuration (see the module notes)."""
+    names = [a.name for a in aircraft.actuators]
+    if isinstance(config, str):
+        if config == "connected":
+            return frozenset()
+        if config == "disconnected":
+            return frozenset(names)
+        if config.endswith(" disconnected") and config[:-13] in names:
+            return frozenset({config[:-13]})
+        raise ModelError(f"actuator configuration {config!r}: expected 'connected', "
+                         f"'disconnected' or '<actuator> disconnected' with an actuator of "
+                         f"{names}")
+    chosen = frozenset(config)
+    unknown = sorted(chosen - set(names))
+    if unknown:
+        raise ModelError(f"actuator configuration: unknown actuator(s) {unknown} (actuators: "
+                         f"{names})")
+    return chosen
+
+
+def configurations(aircraft: Aircraft) -> tuple[str, ...]:
+    """The flutter study's configurations: all connected, all disconnected, and each actuator
+    disconnected alone (when there is more than one)."""
+    out = ["connected", "disconnected"]
+    if len(aircraft.actuators) > 1:
+        out += [f"{a.name} disconnected" for a in aircraft.actuators]
+    return tuple(out)
+
+
+@dataclass(frozen=True, eq=False)
+class AircraftPlants:
+    """Bases, GAFs and RFAs of both half models of an aircraft, and builders of its plants."""
+
+    aircraft: Aircraft
+    bases: dict
+    gafs: dict
+    rfas: dict
+    k_max: float
+    rfa_kind: str = "flutter"
+    density: float = 1.225
+    damping: float = 0.0
+    node_outputs: tuple[NodeOutput, ...] = field(default=())
+
+    def _port(self, a: Actuator) -> ActuatorPort:
+        half = None if a.mirrored else self.aircraft.actuator_symmetries(a)[0]
+        return ActuatorPort(a.name, mirrored=a.mirrored, half=half,
+                            hinge_moment=a.hinge_moment)
+
+    def half(self, symmetry: Symmetry, velocity: float,
+             actuator: Configuration = "disconnected") -> StateSpaceModel:
+        """Half-model plant of Eq. (6) at ``velocity`` (m/s): inputs ``M_<actuator>`` (N m,
+        half-model moments), the half's kinematic controls; outputs ``delta_a_<actuator>``
+        (rad), the sensors, ``HM_<surface>`` and the modal coordinates."""
+        ac = self.aircraft
+        acts = ac.actuators_in(symmetry)
+        basis = self.bases[symmetry]
+        p = aeroelastic_plant(
+            basis, self.rfas[symmetry], velocity=velocity, density=self.density,
+            actuators=[a.spring for a in acts], actuator_labels=[a.name for a in acts],
+            control_inputs=ac.trim_columns(symmetry), damping=self.damping,
+            node_outputs=self.node_outputs,
+            hinge_moment_names=[a.hinge_moment for a in acts],
+            name=f"{ac.name} {symmetry}")
+        free = disconnected_set(ac, actuator)
+        gains = {}
+        for a in acts:
+            if a.name not in free:
+                dk = ac.half_factor(a) * a.k_nominal - basis.spring(a.spring).stiffness
+                gains[(f"M_{a.name}", f"delta_a_{a.name}")] = -dk
+        if not gains:
+            return p
+        return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+
+    def asymmetric(self, velocity: float, actuator: Configuration = "disconnected"
+                   ) -> StateSpaceModel:
+        """The asymmetric aircraft plant (Eq. 9): inputs ``M_<name>_right`` /
+        ``M_<name>_left`` of mirrored actuators and ``M_<name>`` of plane ones (physical
+        hinge moments, N m), then the kinematic controls; outputs ``delta_a_<name>_right`` /
+        ``_left`` (rad), the sensors (and ``<sensor>_left`` off the plane), the hinge
+        moments and the modal coordinates."""
+        ac = self.aircraft
+        ps = self.half("symmetric", velocity, "disconnected")
+        pa = self.half("antisymmetric", velocity, "disconnected")
+        p = asymmetric_plant(ps, pa, actuators=[self._port(a) for a in ac.actuators],
+                             plane_nodes=ac.plane_nodes, node_outputs=self.node_outputs,
+                             name=f"{ac.name} asymmetric")
+        free = disconnected_set(ac, actuator)
+        gains = {}
+        for a in ac.actuators:
+            if a.name in free:
+                continue
+            sym = ac.actuator_symmetries(a)[0]
+            soft = self.bases[sym].spring(a.spring).stiffness / ac.half_factor(a)
+            for side in a.sides():
+                gains[(a.signal("M", side), a.signal("delta_a", side))] = -(a.k_nominal - soft)
+        if not gains:
+            return p
+        return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+
+
+def _label(config: Configuration) -> str:
+    return config if isinstance(config, str) else " ".join(sorted(config)) + " disconnected"
+
+
+def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind = "flutter",
+                    k: Sequence[float] | None = None, cache="default",
+                    damping: float | None = None, density: float | None = None,
+                    node_outputs: Sequence[NodeOutput] | None = None) -> AircraftPlants:
+    """GAFs, fits and plant builders of an aircraft (both half models).
+
+    Built with single-threaded BLAS: multithreaded reductions change the last bits of the
+    modes and GAFs from run to run with the machine's load, and the Minimum-State fit (an
+    ill-conditioned nonlinear least-squares problem) turns such differences into visibly
+    different fits; one thread makes the plants bit-for-bit reproducible.
+
+    ``node_outputs`` default: the aircraft's sensors."""
+    methods = rfa_methods(aircraft)
+    if rfa not in methods:
+        raise ModelError(f"rfa {rfa!r}: expected one of {sorted(methods)}")
+    kk = aircraft.gaf.reduced_frequencies if k is None else tuple(float(v) for v in k)
+    with single_thread_blas():
+        bases = {s: aircraft.plant_basis(s) for s in SYMMETRIES}
+        gafs = aircraft_gafs(aircraft, bases=bases, k=kk, cache=cache)
+        if node_outputs is None:
+            node_outputs = node_outputs_of(aircraft)
+        rfas = {s: fit_rfa(g, methods[rfa], floor=aircraft.rfa.weight_floor)
+                for s, g in gafs.items()}
+    return AircraftPlants(
+        aircraft=aircraft, bases=bases, gafs=gafs, rfas=rfas, k_max=float(np.max(kk)),
+        rfa_kind=rfa, density=aircraft.gaf.density if density is None else float(density),
+        damping=aircraft.gaf.damping if damping is None else float(damping),
+        node_outputs=tuple(node_outputs))
+
+
+node_outputs_of = node_outputs
