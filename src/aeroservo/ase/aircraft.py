@@ -39,8 +39,16 @@ from aeroservo.structure.model import ScalarMass, StructuralModel
 from aeroservo.structure.modes import ModalBasis, normal_modes
 from aeroservo.structure.symmetry import PARITY, Symmetry, half_model, mirror
 
-__all__ = ["SYMMETRIES", "Actuator", "Aircraft", "GafSettings", "RfaSettings", "Sensor",
-           "TrimControl", "Stiffness"]
+__all__ = [
+    "SYMMETRIES",
+    "Actuator",
+    "Aircraft",
+    "GafSettings",
+    "RfaSettings",
+    "Sensor",
+    "Stiffness",
+    "TrimControl",
+]
 
 SYMMETRIES: tuple[Symmetry, Symmetry] = ("symmetric", "antisymmetric")
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
@@ -197,7 +205,7 @@ class GafSettings:
     def __post_init__(self) -> None:
         k = tuple(float(v) for v in self.reduced_frequencies)
         if len(k) < 3 or any(not math.isfinite(v) for v in k) or k[0] < 0.0 or any(
-                b <= a for a, b in zip(k, k[1:], strict=False)):
+                b <= a for a, b in zip(k, k[1:], strict=False)):  # noqa: RUF007
             raise ModelError("gaf: reduced_frequencies must be at least 3 finite, increasing "
                              f"values from 0 or more, got {list(self.reduced_frequencies)}")
         object.__setattr__(self, "reduced_frequencies", k)

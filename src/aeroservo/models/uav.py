@@ -223,7 +223,8 @@ def build_uav(params: UAVParameters | None = None) -> Aircraft:
                                            - p.actuator_station)))]
     # relative rotation delta_s = ry(aileron) - ry(wing): trailing edge down is positive
     # (a positive ry rotates +x (aft) towards -z (down))
-    spring = ScalarSpring(3001, Dof(ail_act, 5), p.k_nominal, Dof(wing_act, 5), name=ACTUATOR_SPRING)
+    spring = ScalarSpring(3001, Dof(ail_act, 5), p.k_nominal, Dof(wing_act, 5),
+                          name=ACTUATOR_SPRING)
 
     # ---- vertical tail (in the plane) --------------------------------------------------
     tail = node_at_x[p.tail_x]
