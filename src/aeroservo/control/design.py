@@ -163,7 +163,7 @@ def design_pi(plant: StateSpaceModel, *, k_theta: float,
               gain_margin_db: float = 6.0, phase_margin_deg: float = 45.0,
               kp_values: Sequence[float] = DEFAULT_KP, ki_values: Sequence[float] = DEFAULT_KI,
               reference_omega: float = 5.0, reference_zeta: float = 0.7,
-              roll_rate: str = "roll_rate") -> PIDesign:
+              roll_rate: str = "roll_rate", surface: str = "aileron") -> PIDesign:
     """PI roll-rate gains meeting the stated margins at the actuator input (module docstring).
 
     Parameters
@@ -179,6 +179,7 @@ def design_pi(plant: StateSpaceModel, *, k_theta: float,
         (41 values, 1e-3 to 10, log-spaced) x :data:`DEFAULT_KI` (51 values, 1e-3 to 100).
     reference_omega, reference_zeta : reference model of the objective (paper: 5 rad/s, 0.7).
     roll_rate : name of the plant's roll-rate output.
+    surface : the roll actuator (a mirrored actuator of the plant).
 
     Returns
     -------
@@ -197,7 +198,8 @@ def design_pi(plant: StateSpaceModel, *, k_theta: float,
     zr = positive_number("design_pi: reference_zeta", reference_zeta)
     kps = _values("kp_values", kp_values, allow_zero=False)
     kis = _values("ki_values", ki_values, allow_zero=True)
-    g = loop_transfer(plant, k_theta=k_theta, actuator=actuator, roll_rate=roll_rate)
+    g = loop_transfer(plant, k_theta=k_theta, actuator=actuator, roll_rate=roll_rate,
+                      surface=surface)
     a = np.asarray(g.A)
     b = np.asarray(g.B)[:, 0]
     c = np.asarray(g.C)[0]
