@@ -673,7 +673,7 @@ def demo(
         TimeElapsedColumn,
     )
 
-    from aeroservo.studies.demo import STAGES, run_demo, summary_lines
+    from aeroservo.report.demo import STAGES, run_demo, summary_lines
 
     con = _console()
     t_start = time.perf_counter()

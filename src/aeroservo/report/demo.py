@@ -95,19 +95,25 @@ def _check_out_dir(out: Path) -> None:
         raise ModelError(f"--out {str(out)!r}: not writable ({exc.strerror or exc})") from exc
 
 
-def _stage_modes(res: DemoResult, uav) -> None:
+def _stage_modes(res: DemoResult, aircraft) -> None:
     from aeroservo.cli import _summary
     from aeroservo.plots import plot_mode_shape
     from aeroservo.structure.comparison import fm_comparison
 
     for sym in ("symmetric", "antisymmetric"):
-        cmp = fm_comparison(uav.half(sym, "soft"), uav.actuator, [uav.fictitious_mass()],
-                            uav.params.k_nominal, res.inputs["n_modes"])
+        # Table 1 of the first actuator moving in this half model (the others free)
+        acts = aircraft.actuators_in(sym)
+        if not acts:
+            continue
+        a = acts[0]
+        cmp = fm_comparison(aircraft.half(sym, "free_play"), a.spring,
+                            list(aircraft.fictitious_masses(sym)),
+                            aircraft.half_factor(a) * a.k_nominal, res.inputs["n_modes"])
         res.table1[sym] = cmp
         res.table1_summary[sym] = _summary(cmp)
-    # the first elastic modes of the antisymmetric half model (soft actuator, direct)
+    # the first elastic modes of the antisymmetric half model (free actuators, direct)
     cmp = res.table1["antisymmetric"]
-    model = uav.half("antisymmetric", "soft")
+    model = aircraft.half("antisymmetric", "free_play")
     basis = cmp.soft.direct
     for j in range(cmp.n_rigid, min(cmp.n_rigid + 3, basis.n_modes)):
         f = float(basis.frequencies[j])
@@ -116,10 +122,10 @@ def _stage_modes(res: DemoResult, uav) -> None:
                 lambda p, j=j: plot_mode_shape(model, basis, j, path=p))
 
 
-def _stage_gafs(res: DemoResult, uav) -> dict:
-    from aeroservo.models.uav_aero import uav_gafs
+def _stage_gafs(res: DemoResult, aircraft) -> dict:
+    from aeroservo.ase.aircraft_plants import aircraft_gafs
 
-    gafs = uav_gafs(uav, n_modes=res.inputs["n_modes"], cache=res.inputs["cache"])
+    gafs = aircraft_gafs(aircraft, cache=res.inputs["cache"])
     for sym, g in gafs.items():
         res.gafs.append({"symmetry": sym, "boxes": g.info["n_boxes"], "modes": g.n_modes,
                          "extra": list(g.cols[g.n_modes:]) + list(g.rows[g.n_modes:]),
@@ -129,21 +135,22 @@ def _stage_gafs(res: DemoResult, uav) -> dict:
     return gafs
 
 
-def _stage_rfa(res: DemoResult, uav, holder: dict) -> None:
+def _stage_rfa(res: DemoResult, aircraft, holder: dict) -> None:
     """The fit quality of ``aeroservo rfa`` (without its sweep): unit-weighted fits' relative
     error and that of the relatively weighted fits the plants use. The Minimum-State plants
     of the trim and scenarios are built here and their fits reused."""
-    from aeroservo.models.uav_aero import fit_rfa, rfa_methods
-    from aeroservo.studies.flutter import uav_plants
+    from aeroservo.ase.aircraft_plants import aircraft_plants, fit_rfa, rfa_methods
     from aeroservo.plots import plot_gaf_fit
 
-    plants = uav_plants(uav, rfa="minimum_state", cache=res.inputs["cache"])
+    plants = aircraft_plants(aircraft, rfa="minimum_state", cache=res.inputs["cache"])
     holder["plants_minimum_state"] = plants
+    floor = aircraft.rfa.weight_floor
     for sym, g in plants.gafs.items():
-        for name, method in rfa_methods().items():
+        for name, method in rfa_methods(aircraft).items():
             if name == "flutter":
                 continue
-            r_rel = plants.rfas[sym] if name == "minimum_state" else fit_rfa(g, method)
+            r_rel = plants.rfas[sym] if name == "minimum_state" else fit_rfa(g, method,
+                                                                              floor=floor)
             r = fit_rfa(g, method, weights="unit")
             res.rfa.append({"symmetry": sym, "method": name, "states": r.n_states,
                             "relative_error": r.error_report(g.Q, g.k).relative_error,
@@ -154,29 +161,30 @@ def _stage_rfa(res: DemoResult, uav, holder: dict) -> None:
             _figure(res, "rfa", f"{sym} half model, {name} (unit weights): data and fit",
                     res.out_dir / "figures" / f"rfa_{sym}_{name}.png",
                     lambda p, g=g, r=r, terms=terms, sym=sym, name=name: plot_gaf_fit(
-                        g, r, terms, title=f"uav {sym}, {name}", path=p))
+                        g, r, terms, title=f"{aircraft.name} {sym}, {name}", path=p))
 
 
 def _flutter_speeds() -> np.ndarray:
     return np.arange(V_MIN, V_MAX + 1e-9, DV)
 
 
-def _pk_worker(conn, cache: str | None, speeds: list[float]) -> None:
+def _pk_worker(conn, model: str, cache: str | None, speeds: list[float]) -> None:
     """Child process of the p-k check: the four half-model cases of ``aeroservo flutter``,
     sent back through ``conn`` (loci without their eigen-solver, which does not pickle)."""
     import dataclasses
 
     from aeroservo._blas import single_thread_blas
-    from aeroservo.models.registry import get_model
-    from aeroservo.studies.flutter import pk_case, uav_plants
+    from aeroservo.ase.aircraft_plants import aircraft_plants, configurations
+    from aeroservo.models.registry import resolve_model
+    from aeroservo.studies.flutter import pk_case
 
     try:
         with single_thread_blas(), warnings.catch_warnings():
             warnings.simplefilter("ignore", ExtrapolationWarning)
-            plants = uav_plants(get_model("uav"), cache=cache)
+            plants = aircraft_plants(resolve_model(model), cache=cache)
             out = []
             for s in ("symmetric", "antisymmetric"):
-                for a in ("connected", "disconnected"):
+                for a in configurations(plants.aircraft):
                     c = pk_case(plants, s, a, np.asarray(speeds))
                     loc = None if c.locus is None else dataclasses.replace(c.locus, solver=None)
                     out.append(dataclasses.replace(c, locus=loc))
@@ -193,12 +201,13 @@ class _PkCheck:
     """The p-k check (about 30 s) in a second process, so that it overlaps the other stages
     on a 2-core machine; terminated if the demo is interrupted."""
 
-    def __init__(self, cache: str | None, speeds: np.ndarray) -> None:
+    def __init__(self, model: str, cache: str | None, speeds: np.ndarray) -> None:
         import multiprocessing as mp
 
         ctx = mp.get_context("spawn")
         self._recv, send = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=_pk_worker, args=(send, cache, list(map(float, speeds))),
+        self._proc = ctx.Process(target=_pk_worker,
+                                 args=(send, model, cache, list(map(float, speeds))),
                                  daemon=True)
         self._proc.start()
         send.close()
@@ -221,16 +230,17 @@ class _PkCheck:
         self._proc.join()
 
 
-def _stage_flutter(res: DemoResult, uav, holder: dict) -> None:
+def _stage_flutter(res: DemoResult, aircraft, holder: dict) -> None:
     """As ``aeroservo flutter uav --plot DIR``: state-space study and figures (the p-k check
     runs in a second process, started before the ``rfa`` stage and collected by ``pk``)."""
+    from aeroservo.ase.aircraft_plants import aircraft_plants
     from aeroservo.cli import _structural_branches
-    from aeroservo.studies.flutter import flutter_study, uav_plants
-    from aeroservo.plots import plot_root_locus, plot_vg_vf
     from aeroservo.io.results import scenario_key
+    from aeroservo.plots import plot_root_locus, plot_vg_vf
+    from aeroservo.studies.flutter import flutter_study
 
     speeds = _flutter_speeds()
-    plants = uav_plants(uav, cache=res.inputs["cache"])
+    plants = aircraft_plants(aircraft, cache=res.inputs["cache"])
     res.flutter_cases = flutter_study(plants, speeds)
     for c in res.flutter_cases:
         if c.locus is None:
@@ -238,7 +248,7 @@ def _stage_flutter(res: DemoResult, uav, holder: dict) -> None:
         branches = _structural_branches(c.locus, plants.bases[c.symmetry].frequencies)
         key = scenario_key(f"{c.symmetry}_{c.actuator}")
         res.structural[key] = branches
-        label = f"uav {c.symmetry}, actuator {c.actuator}"
+        label = f"{aircraft.name} {c.symmetry}, actuator {c.actuator}"
         _figure(res, "flutter", f"{c.symmetry}, actuator {c.actuator}: root locus",
                 res.out_dir / "figures" / f"root_locus_{key}.png",
                 lambda p, c=c, b=branches, label=label: plot_root_locus(
@@ -252,17 +262,17 @@ def _stage_flutter(res: DemoResult, uav, holder: dict) -> None:
 
 
 def _stage_trim(res: DemoResult, holder: dict) -> None:
-    from aeroservo.studies.scenarios import uav_study
+    from aeroservo.studies.scenarios import maneuver_study
 
-    res.study = uav_study(holder.pop("plants_minimum_state"), speed=res.inputs["speed"],
+    res.study = maneuver_study(holder.pop("plants_minimum_state"), speed=res.inputs["speed"],
                           gap_deg=res.inputs["gap_deg"],
                           aileron_command_deg=res.inputs["aileron_command_deg"])
 
 
 def _stage_scenarios(res: DemoResult) -> None:
-    from aeroservo.studies.scenarios import SCENARIOS, run_scenario
-    from aeroservo.plots import plot_maneuver
     from aeroservo.io.results import scenario_key
+    from aeroservo.plots import plot_maneuver
+    from aeroservo.studies.scenarios import SCENARIOS, run_scenario
 
     i = res.inputs
     for name in SCENARIOS:
@@ -271,11 +281,11 @@ def _stage_scenarios(res: DemoResult) -> None:
         _figure(res, "scenarios", f"{name}: time histories",
                 res.out_dir / "figures" / f"scenario_{scenario_key(name)}.png",
                 lambda p, sr=sr, name=name: plot_maneuver(
-                    sr.result, title=f"UAV {name}, {i['speed']:g} m/s, free play "
+                    sr.result, title=f"{i['model']} {name}, {i['speed']:g} m/s, free play "
                     f"+-{i['gap_deg']:g} deg", path=p))
     # LCO amplitude against speed of the free aircraft (no trim, no control)
-    from aeroservo.studies.scenarios import lco_speed_sweep
     from aeroservo.plots import plot_lco_amplitude
+    from aeroservo.studies.scenarios import lco_speed_sweep
 
     res.lco_sweep = lco_speed_sweep(res.study.plants, gap_deg=i["gap_deg"])
     fl = res.study.disconnected_flutter
@@ -284,16 +294,17 @@ def _stage_scenarios(res: DemoResult) -> None:
             res.out_dir / "figures" / "lco_vs_speed.png",
             lambda p: plot_lco_amplitude(res.lco_sweep, gap_deg=i["gap_deg"],
                                          flutter_speed=None if fl is None else fl[0],
-                                         title="UAV free-play LCO against airspeed", path=p))
+                                         title=f"{i['model']} free-play LCO against airspeed",
+                                         path=p))
 
 
 def _stage_files(res: DemoResult) -> None:
-    from aeroservo.report.html import render_report, write_text_atomic
     from aeroservo.io.results import build_dataset, write_dataset
+    from aeroservo.report.html import render_report, write_text_atomic
 
     i = res.inputs
     attrs = {
-        "title": "aeroservo demo: UAV aeroservoelastic study with aileron free play",
+        "title": f"aeroservo demo: {i['model']} aeroservoelastic study with free play",
         "model": i["model"], "speed_m_per_s": i["speed"], "gap_deg": i["gap_deg"],
         "aileron_command_deg": i["aileron_command_deg"], "density_kg_per_m3": i["density"],
         "flutter_speeds_m_per_s": f"{V_MIN:g}:{V_MAX:g}:{DV:g}",
@@ -313,15 +324,15 @@ def _stage_files(res: DemoResult) -> None:
 
 def run_demo(out_dir: str | Path = "aeroservo-demo", *, speed: float = 25.0,
              gap_deg: float = 0.5, aileron_command_deg: float = -0.5, cache: str | None = "default",
-             on_start: StageCallback | None = None, on_end: EndCallback | None = None
-             ) -> DemoResult:
-    """Run the demo study and write ``report.html``, ``results.nc`` and ``figures/*.png``
-    into ``out_dir``. ``on_start(key, label)`` and ``on_end(key, label, seconds)`` are called
-    around each stage of :data:`STAGES`."""
+             on_start: StageCallback | None = None, on_end: EndCallback | None = None,
+             model: str = "uav") -> DemoResult:
+    """Run the demo study on ``model`` (a built-in aircraft or a model-file path) and write
+    ``report.html``, ``results.nc`` and ``figures/*.png`` into ``out_dir``.
+    ``on_start(key, label)`` and ``on_end(key, label, seconds)`` are called around each stage
+    of :data:`STAGES`."""
     from aeroservo import __version__
     from aeroservo._blas import single_thread_blas
-    from aeroservo.models.registry import get_model
-    from aeroservo.models.uav_aero import DENSITY
+    from aeroservo.models.registry import resolve_model
 
     out = Path(out_dir)
     _check_out_dir(out)
@@ -330,18 +341,20 @@ def run_demo(out_dir: str | Path = "aeroservo-demo", *, speed: float = 25.0,
             raise ModelError(f"demo: {label} must be a positive number, got {v}")
     if not math.isfinite(aileron_command_deg):
         raise ModelError(f"demo: aileron_command_deg must be finite, got {aileron_command_deg}")
-    inputs = {"model": "uav", "speed": float(speed), "gap_deg": float(gap_deg),
-              "aileron_command_deg": float(aileron_command_deg), "density": DENSITY,
-              "n_modes": 17, "cache": cache, "aeroservo_version": __version__,
+    aircraft = resolve_model(model)
+    inputs = {"model": aircraft.name, "speed": float(speed), "gap_deg": float(gap_deg),
+              "aileron_command_deg": float(aileron_command_deg),
+              "density": aircraft.gaf.density, "n_modes": aircraft.gaf.n_modes, "cache": cache,
+              "aeroservo_version": __version__,
               "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
     res = DemoResult(out_dir=out, inputs=inputs)
-    uav = get_model("uav")
+    uav = aircraft
     holder: dict = {}
     steps = {
         "modes": lambda: _stage_modes(res, uav),
         "gafs": lambda: _stage_gafs(res, uav),
         # the p-k check starts once the GAFs are on disk, overlapping the next stages
-        "rfa": lambda: (holder.__setitem__("pk", _PkCheck(cache, _flutter_speeds())),
+        "rfa": lambda: (holder.__setitem__("pk", _PkCheck(model, cache, _flutter_speeds())),
                         _stage_rfa(res, uav, holder)),
         "flutter": lambda: _stage_flutter(res, uav, holder),
         "trim": lambda: _stage_trim(res, holder),
