@@ -1,4 +1,4 @@
-"""Case files: a user's study of the UAV family from a TOML file (``aeroservo run CASE.toml``).
+"""Case files: a user's study of an aircraft from a TOML file (``aeroservo run CASE.toml``).
 
 A case file says which model, at which flight conditions, with which free play, trim,
 controller and command, for how long, and which signals to write. Every key is checked
@@ -20,14 +20,19 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
     speeds = [20.0, 25.0]       # m/s, one run per speed
     density = 1.225             # kg/m^3 (default sea level)
 
-    [freeplay]                  # actuator free-play half-gaps, deg (>= 0; 0 = none)
+    [freeplay]                  # free play of one mirrored actuator, deg (>= 0; 0 = none)
+    actuator = "aileron"        # its name (default: the model's first mirrored actuator);
+                                # every other actuator is connected (nominal stiffness)
     right_deg = 0.5             # default 0.5 (the paper's)
     left_deg = 0.5              # default 0.5; may differ from right_deg (see below)
 
     [trim]
-    aileron_command_deg = -0.5  # commanded symmetric aileron of the 1-g trim, deg
+    aileron_command_deg = -0.5  # commanded symmetric deflection of the free-play actuator
+                                # in the 1-g trim, deg
 
-    [controller]                # PI roll-rate controller (closed-loop runs only)
+    [controller]                # PI roll-rate controller (closed-loop runs only) commanding
+                                # the free-play actuator antisymmetrically (right +, left -)
+    sensor = "roll_rate"        # the model's roll-rate sensor (default "roll_rate")
     design = "auto"             # automatic design (aeroservo.control.design_pi) ...
     gain_margin_db = 6.0        #   its requirements (defaults 6 dB, 45 deg)
     phase_margin_deg = 45.0
@@ -47,8 +52,12 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
     times = [0.0, 1.0, 1.0, 5.0]   # s, from 0, non-decreasing (a repeated time is a step)
     values = [0.0, 0.0, 0.2, 0.2]
 
-    [outputs]
-    signals = ["roll_rate", "delta_s_right"]   # default: every standard signal
+    [outputs]                   # signal names use the actuator's name <a> and side:
+    signals = ["roll_rate", "delta_s_aileron_right"]   # default: every standard signal
+                                # p_ref, p_ref_rate, p_error (closed loop), delta_cmd,
+                                # delta_c_<a>_<side>, delta_c_rate_<a>_<side>,
+                                # delta_s_<a>_<side>, delta_a_<a>_<side>, HM_<surface>_<side>
+                                # and every sensor of the model (<sensor>_left: its image)
     angles = "deg"              # "deg" or "rad" (default) for the angle columns of the CSV
     csv = true                  # write the time histories (default true)
 
@@ -76,29 +85,57 @@ from typing import Any
 
 import numpy as np
 
-from aeroservo.io.atomic import write_text_atomic
 from aeroservo.errors import ExtrapolationWarning, ModelError
+from aeroservo.io.atomic import write_text_atomic
 from aeroservo.io.model_file import Reader, TomlSource
 
-__all__ = ["CaseSpec", "read_case", "run_case", "write_text_atomic"]
+__all__ = ["CaseSpec", "available_signals", "read_case", "run_case", "signal_unit"]
 
 SCENARIOS = ("open-loop-step", "roll-step-linear", "roll-step-freeplay", "roll-maneuver")
 COMMAND_SIGNALS = ("p_cmd", "delta_cmd_anti")
 #: signals of every run (open loop: without the reference-model and controller ones)
 CLOSED_LOOP_ONLY = ("p_ref", "p_ref_rate", "p_error")
-SIGNALS = ("p_ref", "p_ref_rate", "p_error", "roll_rate", "delta_cmd", "delta_c_right",
-           "delta_c_left", "delta_c_rate_right", "delta_c_rate_left", "delta_s_right",
-           "delta_s_left", "delta_a_right", "delta_a_left", "HM_aileron_right",
-           "HM_aileron_left")
-DEFAULT_SIGNALS = ("p_ref", "roll_rate", "delta_cmd", "delta_c_right", "delta_c_left",
-                   "delta_s_right", "delta_s_left", "delta_a_right", "delta_a_left",
-                   "HM_aileron_right", "HM_aileron_left")
-UNITS = {"p_ref": "rad/s", "p_ref_rate": "rad/s^2", "p_error": "rad/s", "roll_rate": "rad/s",
-         "delta_c_rate_right": "rad/s", "delta_c_rate_left": "rad/s",
-         "HM_aileron_right": "N m", "HM_aileron_left": "N m"}
+_SENSOR_UNITS = {("displacement", True): "m", ("displacement", False): "rad",
+                 ("velocity", True): "m/s", ("velocity", False): "rad/s",
+                 ("acceleration", True): "m/s^2", ("acceleration", False): "rad/s^2"}
 DEFAULT_RATE = 500.0
 MAX_SAMPLES = 5_000_000
 
+
+
+def _signal_table(aircraft, actuator: str) -> tuple[dict[str, str], tuple[str, ...]]:
+    """Every standard signal of a run on ``aircraft`` with free play on ``actuator``, with its
+    unit, and the default selection."""
+    a = aircraft.actuator(actuator)
+    keys = [f"{a.name}_{s}" for s in ("right", "left")]
+    units = {"p_ref": "rad/s", "p_ref_rate": "rad/s^2", "p_error": "rad/s", "delta_cmd": "rad"}
+    for k in keys:
+        units.update({f"delta_c_{k}": "rad", f"delta_c_rate_{k}": "rad/s",
+                      f"delta_s_{k}": "rad", f"delta_a_{k}": "rad"})
+    for s in ("right", "left"):
+        units[f"HM_{a.hinge_moment}_{s}"] = "N m"
+    plane = set(aircraft.plane_nodes)
+    for x in aircraft.sensors:
+        u = _SENSOR_UNITS[(x.kind, x.component <= 3)]
+        units[x.name] = u
+        if x.node not in plane:
+            units[f"{x.name}_left"] = u
+    default = ("p_ref", *[x.name for x in aircraft.sensors], "delta_cmd",
+               *[f"delta_c_{k}" for k in keys], *[f"delta_s_{k}" for k in keys],
+               *[f"delta_a_{k}" for k in keys],
+               *[f"HM_{a.hinge_moment}_{s}" for s in ("right", "left")])
+    return units, default
+
+
+def available_signals(aircraft, actuator: str, closed_loop: bool = True) -> tuple[str, ...]:
+    """The signals a run can write (open loop: without the reference-model ones)."""
+    units, _ = _signal_table(aircraft, actuator)
+    return tuple(s for s in units if closed_loop or s not in CLOSED_LOOP_ONLY)
+
+
+def signal_unit(name: str, units: dict[str, str]) -> str:
+    """The SI unit of a signal (rad for anything not listed: rotations)."""
+    return units.get(name, "rad")
 
 
 @dataclass(frozen=True)
@@ -113,6 +150,8 @@ class CaseSpec:
     gap_right_deg: float
     gap_left_deg: float
     aileron_command_deg: float
+    actuator: str  #: the free-play (roll) actuator
+    sensor: str  #: the roll-rate sensor
     design: str | None  #: "auto", or None for fixed gains
     kp: float | None
     ki: float | None
@@ -124,7 +163,8 @@ class CaseSpec:
     command_values: tuple[float, ...] = ()
     duration: float | None = None
     output_rate: float = DEFAULT_RATE
-    signals: tuple[str, ...] = DEFAULT_SIGNALS
+    signals: tuple[str, ...] = ()
+    units: dict = field(default_factory=dict, compare=False)  #: signal -> SI unit
     angles: str = "rad"
     csv: bool = True
     inputs: dict = field(default_factory=dict, compare=False)  #: the file's tables, as read
@@ -166,12 +206,16 @@ def read_case(path: str | Path) -> CaseSpec:
                         "'file' (a model file)")
     model_name = model_file = None
     if "name" in m:
-        from aeroservo.models.registry import MODELS
+        from aeroservo.models.registry import MODELS, resolve_model
 
         model_name = r.string(("model", "name"), m["name"])
         if model_name not in MODELS:
             raise src.error(("model", "name"), f"unknown model {model_name!r} (built-in "
                             f"models: {sorted(MODELS)}; or give file = a model file)")
+        try:
+            aircraft = resolve_model(model_name)
+        except ModelError as exc:
+            raise src.error(("model", "name"), str(exc)) from None
     else:
         f = r.string(("model", "file"), m["file"])
         model_file = Path(f) if Path(f).is_absolute() else src.path.parent / f
@@ -179,7 +223,7 @@ def read_case(path: str | Path) -> CaseSpec:
             raise src.error(("model", "file"), f"model file {str(model_file)!r} not found")
         from aeroservo.io.model_file import read_model_file
 
-        read_model_file(model_file)  # validated now, before anything runs (errors: its lines)
+        aircraft = read_model_file(model_file)  # validated now (errors: its lines)
 
     # [flight]
     fl = r.table(("flight",), top["flight"])
@@ -200,7 +244,18 @@ def read_case(path: str | Path) -> CaseSpec:
 
     # [freeplay]
     fp = tab("freeplay")
-    r.keys(("freeplay",), fp, ("right_deg", "left_deg"))
+    r.keys(("freeplay",), fp, ("actuator", "right_deg", "left_deg"))
+    mirrored = [a.name for a in aircraft.actuators if a.mirrored]
+    if "actuator" in fp:
+        actuator = r.string(("freeplay", "actuator"), fp["actuator"])
+        if actuator not in mirrored:
+            raise src.error(("freeplay", "actuator"), f"unknown actuator {actuator!r}: the "
+                            f"model's mirrored (right/left) actuators are {mirrored}")
+    elif mirrored:
+        actuator = mirrored[0]
+    else:
+        raise src.error(("model",), f"model {aircraft.name!r} has no mirrored (right/left) "
+                        "actuator for the free-play and roll scenarios")
     gaps = {}
     for side in ("right", "left"):
         key = f"{side}_deg"
@@ -260,7 +315,13 @@ def read_case(path: str | Path) -> CaseSpec:
     closed = (scenario != "open-loop-step") if scenario is not None else signal == "p_cmd"
     # [controller]
     ct = tab("controller")
-    r.keys(("controller",), ct, ("design", "kp", "ki", "gain_margin_db", "phase_margin_deg"))
+    r.keys(("controller",), ct, ("sensor", "design", "kp", "ki", "gain_margin_db",
+                                 "phase_margin_deg"))
+    sensors = [x.name for x in aircraft.sensors]
+    sensor = r.string(("controller", "sensor"), ct.get("sensor", "roll_rate"))
+    if sensor not in sensors:
+        raise src.error(("controller", "sensor") if "sensor" in ct else ("model",),
+                        f"unknown sensor {sensor!r}: the model's sensors are {sensors}")
     design: str | None = "auto"
     kp = ki = None
     if "kp" in ct or "ki" in ct:
@@ -289,7 +350,8 @@ def read_case(path: str | Path) -> CaseSpec:
     # [outputs]
     out = tab("outputs")
     r.keys(("outputs",), out, ("signals", "angles", "csv"))
-    available = SIGNALS if closed else tuple(s for s in SIGNALS if s not in CLOSED_LOOP_ONLY)
+    units, default = _signal_table(aircraft, actuator)
+    available = available_signals(aircraft, actuator, closed)
     if "signals" in out:
         sigs = r.strings(("outputs", "signals"), out["signals"], min_length=1)
         for s in sigs:
@@ -301,13 +363,14 @@ def read_case(path: str | Path) -> CaseSpec:
             raise src.error(("outputs", "signals"), "repeated signal")
         signals = tuple(sigs)
     else:
-        signals = tuple(s for s in DEFAULT_SIGNALS if s in available)
+        signals = tuple(s for s in default if s in available)
     angles = r.string(("outputs", "angles"), out.get("angles", "rad"), ("rad", "deg"))
     csv = r.boolean(("outputs", "csv"), out.get("csv", True))
 
     return CaseSpec(path=src.path, model_name=model_name, model_file=model_file,
                     speeds=speeds, density=density, gap_right_deg=gaps["right"],
-                    gap_left_deg=gaps["left"], aileron_command_deg=cmd, design=design,
+                    gap_left_deg=gaps["left"], aileron_command_deg=cmd, actuator=actuator,
+                    sensor=sensor, units=units, design=design,
                     kp=kp, ki=ki, gain_margin_db=gm, phase_margin_deg=pm, scenario=scenario,
                     command_signal=signal, command_times=times, command_values=values,
                     duration=duration, output_rate=rate, signals=signals, angles=angles,
@@ -333,17 +396,17 @@ def case_plants(spec: CaseSpec):
     """The Minimum-State plants of the case's model (built once per process and model)."""
     key = _model_key(spec)
     if key not in _PLANTS:
-        from aeroservo.studies.flutter import uav_plants
+        from aeroservo.ase.aircraft_plants import aircraft_plants
 
         if spec.model_file is None:
-            from aeroservo.models.registry import get_model
+            from aeroservo.models.registry import resolve_model
 
-            uav = get_model(spec.model_name)
+            aircraft = resolve_model(spec.model_name)
         else:
             from aeroservo.io.model_file import read_model_file
 
-            uav = read_model_file(spec.model_file)
-        _PLANTS[key] = uav_plants(uav, rfa="minimum_state")
+            aircraft = read_model_file(spec.model_file)
+        _PLANTS[key] = aircraft_plants(aircraft, rfa="minimum_state")
     return _PLANTS[key]
 
 
@@ -357,62 +420,70 @@ class _FixedGains:
 
 
 def _study(spec: CaseSpec, plants, speed: float):
-    """Plant, trim and controller at one speed (the scenario engine's UAVStudy)."""
+    """Plant, trim and controller at one speed (the scenario engine's ManeuverStudy)."""
     from aeroservo.control.blocks import pi_controller
     from aeroservo.control.design import design_pi
     from aeroservo.control.loop import loop_transfer
     from aeroservo.control.margins import loop_margins
-    from aeroservo.studies.scenarios import UAVStudy
-    from aeroservo.studies.trim import uav_trim
+    from aeroservo.studies.scenarios import ManeuverStudy
+    from aeroservo.studies.trim import trim_aircraft
 
     plants = dataclasses.replace(plants, density=spec.density)
-    plant = plants.asymmetric(speed, "disconnected")
+    ac = plants.aircraft
+    act = ac.actuator(spec.actuator)
+    config = f"{act.name} disconnected" if len(ac.actuators) > 1 else "disconnected"
+    plant = plants.asymmetric(speed, config)
     basis = plants.bases["antisymmetric"]
-    k_theta = plants.uav.params.k_nominal - basis.spring(plants.actuator).stiffness
+    k_theta = act.k_nominal - basis.spring(act.spring).stiffness
     equal = spec.gap_right_deg == spec.gap_left_deg
-    trim = uav_trim(plants, speed, spec.density, aileron_command_deg=spec.aileron_command_deg,
-                    gap_deg=spec.gap_right_deg if equal
-                    else (spec.gap_right_deg, spec.gap_left_deg),
-                    route="symmetric" if equal else "asymmetric")
+    gr, gl = math.radians(spec.gap_right_deg), math.radians(spec.gap_left_deg)
+    trim = trim_aircraft(plants, speed, spec.density,
+                         commands={act.name: math.radians(spec.aileron_command_deg)},
+                         free_play={act.name: gr if equal else (gr, gl)},
+                         route="symmetric" if equal else "asymmetric", roll_actuator=act.name)
     design: Any = None
     if spec.closed_loop:
         if spec.design == "auto":
             design = design_pi(plant, k_theta=k_theta, gain_margin_db=spec.gain_margin_db,
-                               phase_margin_deg=spec.phase_margin_deg)
+                               phase_margin_deg=spec.phase_margin_deg, roll_rate=spec.sensor,
+                               surface=act.name)
         else:
-            g = loop_transfer(plant, k_theta=k_theta)
+            g = loop_transfer(plant, k_theta=k_theta, roll_rate=spec.sensor, surface=act.name)
             design = _FixedGains(spec.kp, spec.ki, loop_margins(g, pi_controller(spec.kp,
                                                                                  spec.ki)))
     ev = np.linalg.eigvals(plant.A)
     unstable = ev[(ev.real > 0) & (ev.imag > 0)]
     f_dis = float(abs(unstable[np.argmax(unstable.real)].imag) / (2 * np.pi)) \
         if unstable.size else float("nan")
-    return UAVStudy(plants=plants, speed=speed, gap=math.radians(spec.gap_right_deg),
-                    gap_left=math.radians(spec.gap_left_deg),
-                    aileron_command=math.radians(spec.aileron_command_deg), k_theta=k_theta,
-                    plant=plant, trim=trim, design=design, disconnected_root_hz=f_dis,
-                    disconnected_flutter=None)
+    return ManeuverStudy(plants=plants, speed=speed, gap=gr, gap_left=gl,
+                         aileron_command=math.radians(spec.aileron_command_deg),
+                         k_theta=k_theta, plant=plant, trim=trim, design=design,
+                         disconnected_root_hz=f_dis, disconnected_flutter=None,
+                         actuator=act.name, roll_rate=spec.sensor)
 
 
 def _setup(spec: CaseSpec, study) -> tuple[Any, list, dict, float, dict]:
     """System, free-play elements, inputs, duration and command description of a run."""
     from aeroservo.control.loop import actuated_plant, roll_rate_loop
-    from aeroservo.studies.scenarios import _freeplays, scenario_setup
+    from aeroservo.studies.scenarios import freeplays, scenario_setup
 
     if spec.scenario is not None:
-        return scenario_setup(spec.scenario, study, spec.duration)
+        s = scenario_setup(spec.scenario, study, spec.duration)
+        return s.system, s.elements, s.inputs, s.duration, s.command
     free = spec.free_play
     if spec.command_signal == "p_cmd":
         d = study.design
         system = roll_rate_loop(study.plant, k_theta=study.k_theta, kp=d.kp, ki=d.ki,
-                                free_play=free)
+                                free_play=free, roll_rate=study.roll_rate,
+                                surface=study.actuator)
         values = list(spec.command_values)
         unit = "rad/s"
     else:
-        system = actuated_plant(study.plant, k_theta=study.k_theta, free_play=free)
+        system = actuated_plant(study.plant, k_theta=study.k_theta, free_play=free,
+                                roll_rate=study.roll_rate, surface=study.actuator)
         values = [math.radians(v) for v in spec.command_values]
         unit = "rad (given in deg)"
-    elements = _freeplays(study) if free else []
+    elements = freeplays(study) if free else []
     times = list(spec.command_times)
     inputs = {spec.command_signal: (times, values) if len(times) > 1 else values[0]}
     command = {"signal": spec.command_signal, "times_s": times,
@@ -426,7 +497,7 @@ def _analysis(spec: CaseSpec, res, study) -> dict:
 
     out: dict[str, Any] = {"lco": {}, "peaks": {}}
     for side in ("right", "left"):
-        name = f"delta_s_{side}"
+        name = f"delta_s_{study.key(side)}"
         a = analyze_lco(res.t, res[name], output=name, settle_fraction=0.5)
         out["lco"][name] = {"status": a.status, "amplitude_deg": math.degrees(a.amplitude),
                             "frequency_hz": a.frequency_hz, "mean_deg": math.degrees(a.mean),
@@ -434,9 +505,9 @@ def _analysis(spec: CaseSpec, res, study) -> dict:
     for n in res.output_names:
         y = res[n]
         out["peaks"][n] = {"min": float(np.min(y)), "max": float(np.max(y)),
-                           "final": float(y[-1]), "unit": UNITS.get(n, "rad")}
+                           "final": float(y[-1]), "unit": signal_unit(n, spec.units)}
     if "p_ref" in res.output_names:
-        err = res["roll_rate"] - res["p_ref"]
+        err = res[study.roll_rate] - res["p_ref"]
         amp = float(np.max(np.abs(res["p_ref"])))
         out["roll_rate_tracking_rms"] = float(np.sqrt(np.mean(err ** 2)))
         out["roll_rate_tracking_rms_relative"] = (out["roll_rate_tracking_rms"] / amp
@@ -448,7 +519,7 @@ def _csv(spec: CaseSpec, res) -> str:
     names = list(res.output_names)
     heads, cols = ["t_s"], [res.t]
     for n in names:
-        unit = UNITS.get(n, "rad")
+        unit = signal_unit(n, spec.units)
         y = res[n]
         if spec.angles == "deg" and unit.startswith("rad"):
             y = np.degrees(y)
@@ -490,7 +561,8 @@ def run_case(spec: CaseSpec, out_dir: str | Path, *,
             n = round(duration * spec.output_rate)
             t = np.linspace(0.0, duration, max(n, 1) + 1)
             outputs = [s for s in spec.signals if s in system.outputs]
-            needed = [s for s in ("delta_s_right", "delta_s_left", "roll_rate", "p_ref")
+            needed = [s for s in (f"delta_s_{study.key('right')}",
+                                  f"delta_s_{study.key('left')}", study.roll_rate, "p_ref")
                       if s in system.outputs and s not in outputs]
             res = simulate(system, t, None, elements=elements, inputs=inputs,
                            outputs=outputs + needed)
@@ -505,11 +577,12 @@ def run_case(spec: CaseSpec, out_dir: str | Path, *,
                 f"{len(res.events)} free-play switches) in {seconds:.1f} s")
             d = study.design
             act = study.trim.actuators[0]
+            controls = getattr(study.trim, "controls", {}) or {}
             run = {
                 "speed": speed, "duration": float(res.t[-1]), "status": res.status,
                 "events": len(res.events), "seconds": seconds,
                 "trim": {"alpha_deg": study.trim.alpha_deg,
-                         "stabilizer_deg": math.degrees(study.trim.controls["stabilizer"]),
+                         **{f"{c}_deg": math.degrees(v) for c, v in controls.items()},
                          "region": act.region, "delta_s_deg": math.degrees(act.delta_s),
                          "delta_t_deg": math.degrees(act.delta_t),
                          "hinge_moment": act.moment,
