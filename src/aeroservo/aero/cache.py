@@ -13,7 +13,6 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -63,13 +62,14 @@ class AICCache:
             return None
 
     def save(self, key: str, **arrays: np.ndarray) -> None:
+        # the project's one atomic-write helper (a dependency-free module that every layer
+        # may use): the temporary file is removed on any error or interrupt
+        from aeroservo.io.atomic import atomic_path
+
         d = Path(self.directory)
         try:
-            d.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
-            with os.fdopen(fd, "wb") as fh:
+            with atomic_path(self.path(key)) as tmp, open(tmp, "wb") as fh:
                 np.savez(fh, **arrays)
-            os.replace(tmp, self.path(key))
         except OSError as exc:  # caching is an optimization: never fail the computation
             log.warning("could not write cache entry in %s: %s", d, exc)
 

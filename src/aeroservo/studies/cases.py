@@ -516,20 +516,11 @@ def _analysis(spec: CaseSpec, res, study) -> dict:
 
 
 def _csv(spec: CaseSpec, res) -> str:
+    from aeroservo.io.timeseries import time_series_csv
+
     names = list(res.output_names)
-    heads, cols = ["t_s"], [res.t]
-    for n in names:
-        unit = signal_unit(n, spec.units)
-        y = res[n]
-        if spec.angles == "deg" and unit.startswith("rad"):
-            y = np.degrees(y)
-            unit = "deg" + unit[3:]
-        heads.append(f"{n}_{unit.replace(' ', '').replace('/', 'per').replace('^', '')}")
-        cols.append(y)
-    data = np.column_stack(cols)
-    lines = [",".join(heads)]
-    lines += [",".join(repr(float(v)) for v in row) for row in data]
-    return "\n".join(lines) + "\n"
+    return time_series_csv(res.t, {n: res[n] for n in names},
+                           {n: signal_unit(n, spec.units) for n in names}, angles=spec.angles)
 
 
 def _speed_tag(v: float) -> str:
