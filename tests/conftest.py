@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from aeroservo.structure import Beam, BeamSection, Constraint, Node, StructuralModel
+from aeroservo.validation.data import directory as validation_data_directory
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -17,8 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 _BLAS_LIMIT = threadpool_limits(limits=1, user_api="blas")
-SHARED = ROOT.parent / "shared"
-VALIDATION = SHARED / "validation"
+#: the validation data packaged with aeroservo (aeroservo.validation.data), one folder per case
+VALIDATION = validation_data_directory()
 
 
 def straight_beam(
@@ -58,8 +59,10 @@ def _uav_comparison(symmetry: str):
     from aeroservo.structure.comparison import fm_comparison
 
     u = _uav()
+    a = u.actuator("aileron")
     return fm_comparison(
-        u.half(symmetry, "soft"), u.actuator, [u.fictitious_mass()], u.params.k_nominal, 17
+        u.half(symmetry, "free_play"), a.spring, list(u.fictitious_masses(symmetry)),
+        u.half_factor(a) * a.k_nominal, 17
     )
 
 
@@ -76,10 +79,10 @@ TEST_K = (0.0, 0.1, 0.3, 0.6, 1.0, 2.0)
 def uav_test_gafs(tmp_path_factory):
     """UAV GAFs (17 modes, both half models) at TEST_K, computed once per session."""
     from aeroservo.aero.cache import AICCache
-    from aeroservo.models.uav_aero import uav_gafs
+    from aeroservo.ase.aircraft_plants import aircraft_gafs
 
     cache = AICCache(tmp_path_factory.mktemp("aic"))
-    return uav_gafs(_uav(), k=TEST_K, cache=cache)
+    return aircraft_gafs(_uav(), k=TEST_K, cache=cache)
 
 
 @pytest.fixture(scope="session")
@@ -91,5 +94,5 @@ def uav_test_rfas(uav_test_gafs):
     for sym, g in uav_test_gafs.items():
         rfa = Roger(n_lags=2).fit(g.k, g.Q, g.reference_length,
                                   constraints=Constraints(steady=True))
-        out[sym] = (_uav().fm_basis(sym).modal_model(), rfa, g)
+        out[sym] = (_uav().plant_basis(sym), rfa, g)
     return out

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,6 +32,7 @@ from aeroservo.aero.theodorsen import (
     theodorsen_function,
 )
 from aeroservo.errors import ModelError
+from aeroservo.validation.data import path as data_path
 
 # ---------------------------------------------------------------------------------------------
 # Theodorsen's function
@@ -425,13 +425,13 @@ def test_section_rejects_bad_k() -> None:
 # ---------------------------------------------------------------------------------------------
 
 # Hodges & Pierce (2011) ch. 5 example; reference values derived independently (exact
-# Theodorsen, p-k), copied from /work/shared/validation/hodges_pierce/reference.toml.
+# Theodorsen, p-k), copied from hodges_pierce/reference.toml of the packaged validation data.
 HP = {"a": -0.2, "x_theta": 0.1, "mu": 20.0, "r2": 0.24, "sigma": 0.4}
 HP_FLUTTER_SPEED = 2.184  # U_F / (b omega_theta), tolerance 1 %
 HP_FLUTTER_FREQ = 0.649  # omega_F / omega_theta, tolerance 2 %
 HP_DIVERGENCE = 2.0 * math.sqrt(2.0)  # closed form
 
-_HP_TOML = Path(__file__).resolve().parents[3] / "shared/validation/hodges_pierce/reference.toml"
+_HP_TOML = data_path("hodges_pierce", "reference.toml")
 
 
 def _hp_structure(b: float = 1.0, rho: float = 1.0, w_theta: float = 1.0):
@@ -443,8 +443,6 @@ def _hp_structure(b: float = 1.0, rho: float = 1.0, w_theta: float = 1.0):
 
 
 def test_hp_reference_file_agrees() -> None:
-    if not _HP_TOML.is_file():
-        pytest.skip("shared validation folder not available")
     ref = tomllib.loads(_HP_TOML.read_text())
     assert ref["parameters"] == HP
     assert ref["reference"]["flutter_speed_nondim"] == HP_FLUTTER_SPEED

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import math
-import tomllib
 
 import numpy as np
 import pytest
@@ -144,18 +143,9 @@ def test_strip_gaf_bad_input() -> None:
 # ---------------------------------------------------------------------------------------------
 
 
-def test_goland_parameters_and_fallbacks_match_reference_files() -> None:
+def test_goland_parameters_match_reference_file() -> None:
     path = VALIDATION / "goland" / "reference.toml"
-    if not path.is_file():
-        pytest.skip("validation data not available")
     assert GolandParameters.from_toml(path) == GolandParameters()
-    data = tomllib.loads(path.read_text())
-    for key, table in flutter_cases.GOLAND_FALLBACK["reference"].items():
-        for n, v in table.items():
-            assert data["reference"][key][n] == pytest.approx(v), (key, n)
-    hp = tomllib.loads((VALIDATION / "hodges_pierce" / "reference.toml").read_text())
-    for n, v in flutter_cases.HODGES_PIERCE_FALLBACK["reference"].items():
-        assert hp["reference"][n] == pytest.approx(v)
 
 
 def test_goland_model_basics() -> None:
@@ -194,14 +184,6 @@ def test_typical_section_case_passes() -> None:
            | {"typical_section_rfa_vs_pk_speed_error",
               "typical_section_rfa_vs_pk_frequency_error"})
     assert all(r.case == "typical_section" for r in results)
-
-
-def test_cases_use_the_builtin_copy_without_data(monkeypatch, tmp_path) -> None:
-    monkeypatch.setenv("AEROSERVO_VALIDATION_DIR", str(tmp_path))
-    assert flutter_cases.reference_file("hodges_pierce") is None
-    results = flutter_cases.typical_section_case()
-    assert all(r.passed for r in results)
-    assert "built-in copy" in results[0].note
 
 
 def test_goland_case_passes(monkeypatch, tmp_path) -> None:

@@ -54,6 +54,7 @@ from typing import Literal
 
 import numpy as np
 
+from aeroservo._data import data_path as _data_path
 from aeroservo.aero.cache import AICCache
 from aeroservo.aero.gaf import GAF, generalized_aero_forces
 from aeroservo.aero.geometry import AeroModel, MacroPanel
@@ -64,7 +65,6 @@ from aeroservo.errors import ModelError
 from aeroservo.io.toml import read_parameters
 from aeroservo.structure.model import Beam, BeamSection, Constraint, Node, StructuralModel
 from aeroservo.structure.modes import ModalBasis, normal_modes
-from aeroservo.validation.data import path as _data_path
 
 __all__ = ["GolandParameters", "GolandWing", "build_goland"]
 

@@ -53,11 +53,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from aeroservo._checks import positive_number as _positive
 from aeroservo._checks import real_number as _real
+from aeroservo._data import data_path as _data_path
 from aeroservo.aero.theodorsen import TheodorsenSection
 from aeroservo.errors import ModelError
 from aeroservo.io.toml import read_parameters
 from aeroservo.rfa import RFA
-from aeroservo.validation.data import path as _data_path
 
 __all__ = [
     "HODGES_PIERCE_PARAMETERS",

@@ -46,8 +46,8 @@ series
     plunge RMS drops (change of LCO branch; experiment between 0.556 and 0.579 U_F) is
     bisected and given in the note.
 
-Data: ``<validation dir>/conner1997/`` (``parameters.toml``, ``rms_beta.csv``,
-``rms_alpha.csv``, ``rms_h.csv``); see :func:`aeroservo.validation.flutter_cases.validation_dir`.
+Data: ``conner1997/`` (``parameters.toml``, ``rms_beta.csv``, ``rms_alpha.csv``, ``rms_h.csv``)
+of the validation data packaged with aeroservo (:mod:`aeroservo.validation.data`).
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ from aeroservo.errors import ModelError
 from aeroservo.models.conner import DISTURBANCE, ConnerSection, build_conner
 from aeroservo.nonlinear.lco import LCO, lco_analysis
 from aeroservo.validation.core import ValidationResult, register
-from aeroservo.validation.flutter_cases import validation_dir
+from aeroservo.validation.data import directory as data_directory
 
 __all__ = [
     "MERGE_TOLERANCE",
@@ -109,13 +109,8 @@ SPEEDS = np.linspace(3.0, 30.0, 136)
 
 
 def data_dir() -> Path:
-    """``<validation dir>/conner1997``; ModelError if it is absent."""
-    d = validation_dir()
-    p = None if d is None else d / CASE
-    if p is None or not p.is_dir():
-        raise ModelError(f"{CASE}: validation data directory not found ({p}); set "
-                         "AEROSERVO_VALIDATION_DIR")
-    return p
+    """The packaged ``conner1997`` folder (:func:`aeroservo.validation.data.directory`)."""
+    return data_directory(CASE)
 
 
 def _reference(path: Path) -> dict:

@@ -15,10 +15,8 @@ tabulated aerodynamics, against published or independently derived references.
     (166 m/s), with the wall as a reflection plane (SHARPy models both halves clamped at the
     centre line) and, for comparison, without the image.
 
-Reference data are read from ``$AEROSERVO_VALIDATION_DIR`` if set, else from
-``<project>/../shared/validation`` (``goland/reference.toml``, ``hodges_pierce/reference.toml``);
-if a file is absent, the numbers copied below from those files are used (and the results'
-notes say so).
+Reference data: ``goland/reference.toml`` and ``hodges_pierce/reference.toml`` of the validation
+data packaged with aeroservo (:mod:`aeroservo.validation.data`).
 
 References
 ----------
@@ -36,11 +34,8 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 import time
-import tomllib
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -53,35 +48,16 @@ from aeroservo.models.typical_section import hodges_pierce_section
 from aeroservo.rfa import RFA, Constraints, Roger
 from aeroservo.structure.modes import ModalBasis
 from aeroservo.validation.core import ValidationResult, register, upper_bound
+from aeroservo.validation.data import load as load_data
+from aeroservo.validation.data import path as data_path
 
 __all__ = [
-    "GOLAND_FALLBACK",
-    "HODGES_PIERCE_FALLBACK",
     "FlutterEstimate",
     "goland_case",
-    "reference_file",
     "typical_section_case",
-    "validation_dir",
 ]
 
 log = logging.getLogger(__name__)
-
-#: copy of ``validation/goland/reference.toml`` (reference tables), used if the file is absent
-GOLAND_FALLBACK: dict = {
-    "reference": {
-        "strip_theory": {"density": 1.225, "flutter_speed": 137.0, "flutter_frequency": 70.0},
-        "three_dimensional": {"density": 1.02, "flutter_speed": 166.0},
-        "natural_frequencies": {"modes": [48.2, 95.7, 243.8]},
-    }
-}
-#: copy of ``validation/hodges_pierce/reference.toml`` (reference table)
-HODGES_PIERCE_FALLBACK: dict = {
-    "reference": {
-        "flutter_speed_nondim": 2.184,
-        "flutter_frequency_ratio": 0.649,
-        "divergence_speed_nondim": 2.828,
-    }
-}
 
 #: tolerances (relative) given with the reference data
 TOL_NATURAL_FREQUENCY = 0.015
@@ -127,38 +103,10 @@ GOLAND_DLM_SPEEDS = np.linspace(80.0, 250.0, 86)
 # ---------------------------------------------------------------------------------------------
 
 
-def validation_dir() -> Path | None:
-    """The directory of the validation data: ``$AEROSERVO_VALIDATION_DIR`` if set, else
-    ``<project>/../shared/validation`` (project: the source tree of this package, else the
-    working directory) if it exists, else None."""
-    env = os.environ.get("AEROSERVO_VALIDATION_DIR")
-    if env:
-        return Path(env)
-    # the source tree (editable install), else the working directory (a project checkout
-    # with a regular install, as in CI)
-    for project in (Path(__file__).resolve().parents[3], Path.cwd()):
-        candidate = project.parent / "shared" / "validation"
-        if candidate.is_dir():
-            return candidate
-    return None
-
-
-def reference_file(case: str) -> Path | None:
-    """``<validation_dir>/<case>/reference.toml`` if it exists, else None."""
-    d = validation_dir()
-    if d is None:
-        return None
-    p = d / case / "reference.toml"
-    return p if p.is_file() else None
-
-
-def _load(case: str, fallback: dict) -> tuple[dict, str]:
-    """Reference data of ``case`` and a note on where it came from."""
-    p = reference_file(case)
-    if p is None:
-        return fallback, f"reference: built-in copy of validation/{case}/reference.toml"
-    with p.open("rb") as fh:
-        return tomllib.load(fh), f"reference: {p}"
+def _load(case: str) -> tuple[dict, str]:
+    """The packaged ``<case>/reference.toml`` (:mod:`aeroservo.validation.data`) and a note on
+    where it came from."""
+    return load_data(case), f"reference: aeroservo validation data {case}/reference.toml"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -268,10 +216,9 @@ def typical_section_case() -> list[ValidationResult]:
         ``typical_section_rfa_vs_pk_{speed,frequency}_error``.
     """
     case = "typical_section"
-    data, source = _load("hodges_pierce", HODGES_PIERCE_FALLBACK)
+    data, source = _load("hodges_pierce")
     ref = data["reference"]
-    path = reference_file("hodges_pierce")
-    sec = hodges_pierce_section(path) if path is not None else hodges_pierce_section()
+    sec = hodges_pierce_section(data_path("hodges_pierce", "reference.toml"))
     scale = sec.b * sec.omega_theta
     speeds = TS_SPEEDS * scale
 
@@ -322,11 +269,9 @@ def typical_section_case() -> list[ValidationResult]:
 
 
 def _goland_wing() -> tuple[GolandWing, str]:
-    path = reference_file("goland")
-    if path is None:
-        return build_goland(n_elements=GOLAND_ELEMENTS), "parameters: built-in defaults"
+    path = data_path("goland", "reference.toml")
     return (build_goland(GolandParameters.from_toml(path), n_elements=GOLAND_ELEMENTS),
-            f"parameters: {path}")
+            "parameters: aeroservo validation data goland/reference.toml")
 
 
 @register("goland", "Goland wing: natural frequencies; flutter by strip theory (p-k and state "
@@ -351,7 +296,7 @@ def goland_case(cache: AICCache | str | None = "default") -> list[ValidationResu
         ``goland_dlm_rfa_vs_pk_{speed,frequency}_error``.
     """
     case = "goland"
-    data, source = _load("goland", GOLAND_FALLBACK)
+    data, source = _load("goland")
     ref = data["reference"]
     wing, psource = _goland_wing()
     out: list[ValidationResult] = []

@@ -22,10 +22,14 @@ import numpy as np
 from aeroservo.aero.theodorsen import theodorsen_function
 from aeroservo.rfa import Constraints, MinimumState, Roger
 from aeroservo.validation.core import ValidationResult, register, upper_bound
+from aeroservo.validation.data import load as load_data
 
-#: R. T. Jones (NACA Report 681, 1940): C(k) ~= 1 - A1 ik/(ik + b1) - A2 ik/(ik + b2)
-JONES = {"A1": 0.165, "b1": 0.0455, "A2": 0.335, "b2": 0.300}
-JONES_MAX_ERROR = 0.0145
+_JONES_DATA = load_data("jones_theodorsen")
+#: R. T. Jones (NACA Report 681, 1940): C(k) ~= 1 - A1 ik/(ik + b1) - A2 ik/(ik + b2); the
+#: coefficients and his approximation's max |error| on 0 < k <= 1, from the packaged
+#: ``jones_theodorsen/reference.toml`` (:mod:`aeroservo.validation.data`)
+JONES = {n: float(_JONES_DATA["jones"][n]) for n in ("A1", "b1", "A2", "b2")}
+JONES_MAX_ERROR = float(_JONES_DATA["reference"]["jones_max_abs_error"])
 #: Jones' form: steady value exact, no A1 or A2 terms
 JONES_FORM = Constraints(steady=True, zero_A1=True, zero_A2=True)
 #: fitted k: 0 and a logarithmic grid on (0, 1], dense where C(k) changes fastest
@@ -61,10 +65,10 @@ def jones_coefficients() -> tuple[float, float]:
 def uav_error_sweep(gaf, methods: Mapping[str, object]) -> list[dict]:
     """Relative error (unit-weight fits, k = 0 exact) against the number of lags: the
     ``"minimum_state"`` and ``"roger"`` entries of ``methods`` (e.g.
-    :func:`~aeroservo.models.uav_aero.rfa_methods`) with ``n_lags`` from ``MS_SWEEP`` and
-    ``ROGER_SWEEP``, all other options as in the entries. One row per fit: method, lags,
+    :func:`~aeroservo.ase.aircraft_plants.rfa_methods`) with ``n_lags`` from ``MS_SWEEP``
+    and ``ROGER_SWEEP``, all other options as in the entries. One row per fit: method, lags,
     states, relative_error."""
-    from aeroservo.models.uav_aero import fit_rfa
+    from aeroservo.ase.aircraft_plants import fit_rfa
 
     rows = []
     for name, lags in (("minimum_state", MS_SWEEP), ("roger", ROGER_SWEEP)):
@@ -88,18 +92,20 @@ def states_needed(rows: list[dict], method: str, bound: float) -> tuple[float, s
 
 @register("rfa", "Theodorsen two-lag fit vs Jones; UAV Roger and Minimum-State fit errors")
 def rfa_case() -> list[ValidationResult]:
+    from aeroservo.ase.aircraft_plants import aircraft_gafs, fit_rfa, rfa_methods
     from aeroservo.models import build_uav
-    from aeroservo.models.uav_aero import fit_rfa, rfa_methods, uav_gafs
 
     a1, a2 = jones_coefficients()
     out = [
         upper_bound("rfa", "theodorsen_two_lag_max_error", theodorsen_two_lag_error(),
-                    JONES_MAX_ERROR, "absolute", note="Jones' own approximation: 0.0145"),
+                    JONES_MAX_ERROR, "absolute",
+                    note=f"Jones' own approximation: {JONES_MAX_ERROR}"),
         ValidationResult("rfa", "jones_A1", a1, JONES["A1"], 0.10, "-"),
         ValidationResult("rfa", "jones_A2", a2, JONES["A2"], 0.10, "-"),
     ]
-    methods = rfa_methods()
-    for sym, gaf in uav_gafs(build_uav()).items():
+    uav = build_uav()
+    methods = rfa_methods(uav)
+    for sym, gaf in aircraft_gafs(uav).items():
         sweep = uav_error_sweep(gaf, methods)
         for name in ("roger", "minimum_state"):
             rfa = fit_rfa(gaf, methods[name], weights="unit")

@@ -1,11 +1,11 @@
 """Half-model GAFs against the full-span aircraft (an identity the DLM reductions must meet).
 
-The full-span UAV is built independently of the half-model reductions: the structure by
-:func:`~aeroservo.structure.mirror`, the left panels as explicit macro-panels defined left to
-right, splines on the mirrored nodes, and the half-model modes expanded to the full span with
-the reflection parity of each component (symmetric: left = parity x right; antisymmetric:
-left = -parity x right). Its GAFs (computed as a whole, no symmetry) must be twice those of the
-half model.
+The full-span aircraft (e.g. the example UAV) is built independently of the half-model
+reductions: the structure by :func:`~aeroservo.structure.mirror`, the left panels as explicit
+macro-panels defined left to right, splines on the mirrored nodes, and the half-model modes
+expanded to the full span with the reflection parity of each component (symmetric: left =
+parity x right; antisymmetric: left = -parity x right). Its GAFs (computed as a whole, no
+symmetry) must be twice those of the half model.
 """
 
 from __future__ import annotations
@@ -32,24 +32,25 @@ def _left_panel(p: MacroPanel) -> MacroPanel:
                       span_divisions=span, chord_divisions=p.chord_divisions)
 
 
-def full_span_uav(uav):
-    """(structure, aero model, splines, node id offset) of the full-span UAV."""
-    definition = uav.with_stiffness("soft")
+def full_span_uav(aircraft):
+    """(structure, aero model, splines, node id offset) of the full-span aircraft (an
+    :class:`~aeroservo.ase.aircraft.Aircraft`, actuators at their free-play stiffness)."""
+    definition = aircraft.with_stiffness("free_play")
     full = mirror(definition)
     off = mirror_id_offset(definition)
     plane = {n.id for n in definition.nodes if abs(n.xyz[1]) < 1e-12}
-    in_plane = {p.name for p in uav.aero.panels
+    in_plane = {p.name for p in aircraft.aero.panels
                 if abs(p.root_le[1]) < 1e-12 and abs(p.tip_le[1]) < 1e-12}
-    panels = list(uav.aero.panels) + [_left_panel(p) for p in uav.aero.panels
+    panels = list(aircraft.aero.panels) + [_left_panel(p) for p in aircraft.aero.panels
                                       if p.name not in in_plane]
-    controls = list(uav.aero.controls) + [
+    controls = list(aircraft.aero.controls) + [
         ControlSurface(f"{c.name} left", f"{c.panel} left", c.chord_start,
                        (1 - c.span_range[1], 1 - c.span_range[0]), c.hinge)
-        for c in uav.aero.controls]
-    aero = dataclasses.replace(uav.aero, panels=tuple(panels), controls=tuple(controls),
+        for c in aircraft.aero.controls]
+    aero = dataclasses.replace(aircraft.aero, panels=tuple(panels), controls=tuple(controls),
                                half=False)
-    splines = list(uav.splines)
-    for s in uav.splines:
+    splines = list(aircraft.splines)
+    for s in aircraft.splines:
         if set(s.panels) <= in_plane:
             continue
         splines.append(BeamSpline(
@@ -76,23 +77,26 @@ def expand_to_full_span(basis: ModalBasis, full, off: int, sign: float) -> Modal
                       2 * np.array(basis.Khh), tuple(n.id for n in full.nodes))
 
 
-def half_vs_full_gaf_error(uav, symmetry: str, *, k=(0.0, 0.4, 1.5), n_modes: int = 10,
+def half_vs_full_gaf_error(aircraft, symmetry: str, *, k=(0.0, 0.4, 1.5), n_modes: int = 10,
                            cache: AICCache | None = None) -> float:
-    """max |Q_half - Q_full / 2| / max |Q_full / 2| for the modes (and, symmetric, the
-    stabilizer column) of the UAV's FM-cleaned basis."""
+    """max |Q_half - Q_full / 2| / max |Q_full / 2| for the modes (and the half model's
+    kinematic trim controls, e.g. the UAV's stabilizer in the symmetric one) of the
+    aircraft's FM-cleaned basis."""
     sign = 1.0 if symmetry == "symmetric" else -1.0
-    half = uav.half(symmetry, "soft")
-    basis = uav.fm_basis(symmetry, n_modes).modal_model()
-    cols = ("stabilizer",) if symmetry == "symmetric" else ()
-    q_half = generalized_aero_forces(uav.aero, uav.splines, half, basis, symmetry, mach=0.0,
-                                     k=k, control_columns=cols, cache=cache)
-    full, aero_full, splines_full, off = full_span_uav(uav)
+    half = aircraft.half(symmetry, "free_play")
+    basis = aircraft.fm_basis(symmetry, n_modes).modal_model()
+    cols = aircraft.trim_columns(symmetry)
+    q_half = generalized_aero_forces(aircraft.aero, aircraft.splines, half, basis, symmetry,
+                                     mach=0.0, k=k, control_columns=cols, cache=cache)
+    full, aero_full, splines_full, off = full_span_uav(aircraft)
     basis_full = expand_to_full_span(basis, full, off, sign)
-    cols_full = ("stabilizer", "stabilizer left") if cols else ()
+    cols_full = (*cols, *(f"{c} left" for c in cols))
     q_full = generalized_aero_forces(aero_full, splines_full, full, basis_full, "full",
                                      mach=0.0, k=k, control_columns=cols_full, cache=None)
     qf = np.array(q_full.Q)
-    if cols:  # a symmetric stabilizer deflection moves both halves
-        qf = np.concatenate([qf[:, :, :-2], qf[:, :, -2:-1] + qf[:, :, -1:]], axis=2)
+    n_c = len(cols)
+    if n_c:  # a control of the half model moves both halves (antisymmetric: the left opposite)
+        qf = np.concatenate([qf[:, :, :-2 * n_c],
+                             qf[:, :, -2 * n_c:-n_c] + sign * qf[:, :, -n_c:]], axis=2)
     expected = 0.5 * qf
     return float(np.abs(q_half.Q - expected).max() / np.abs(expected).max())

@@ -45,11 +45,12 @@ def asymmetric_union_error(plants, speeds=(10.0, 25.0, 40.0)) -> float:
                  "flutter, RFA vs p-k, asymmetric assembly")
 def uav_case() -> list[ValidationResult]:
     from aeroservo._blas import single_thread_blas
+    from aeroservo.ase.aircraft_plants import aircraft_plants
     from aeroservo.models import build_uav
-    from aeroservo.studies.flutter import flutter_study, pk_case, uav_plants
+    from aeroservo.studies.flutter import flutter_study, pk_case
 
     uav = build_uav()
-    plants = uav_plants(uav)
+    plants = aircraft_plants(uav)
     with single_thread_blas():
         cases = flutter_study(plants, symmetries=("symmetric", "antisymmetric"))
         pk = {(c.symmetry, c.actuator.split()[0]): c
