@@ -437,7 +437,7 @@ class Aircraft:
     def fictitious_masses(self, symmetry: Symmetry | None = None) -> tuple[ScalarMass, ...]:
         """The fictitious inertias m_f on the actuators' relative rotations (Eq. 1), of every
         actuator, or of those moving in ``symmetry``."""
-        used = {m.id for m in self.structure.scalar_masses}
+        used = {m.eid for m in self.structure.scalar_masses}
         base = max([5000, *used]) + 1
         out = []
         for i, a in enumerate(self.actuators):

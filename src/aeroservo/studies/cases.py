@@ -87,7 +87,7 @@ import numpy as np
 
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.io.atomic import write_text_atomic
-from aeroservo.io.model_file import Reader, TomlSource
+from aeroservo.io.toml import Reader, TomlSource
 
 __all__ = ["CaseSpec", "available_signals", "read_case", "run_case", "signal_unit"]
 
