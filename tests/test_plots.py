@@ -13,9 +13,9 @@ import pytest
 from aeroservo import plots
 from aeroservo.analysis.flutter import FlutterPoint, RootLocus, flutter_points
 from aeroservo.errors import ModelError
-from aeroservo.studies.flutter import FlutterCase
 from aeroservo.rfa import Roger
 from aeroservo.structure import BeamSection, normal_modes
+from aeroservo.studies.flutter import FlutterCase
 from conftest import straight_beam
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -231,6 +231,73 @@ def test_time_histories_png(tmp_path):
         plots.plot_time_histories(t, {"roll rate": t[:-1]})
     with pytest.raises(ModelError, match="no signal named"):
         plots.plot_time_histories(t, {"roll rate": t}, units={"roll": "deg/s"})
+
+
+class _Result:
+    """A stand-in for a SimulationResult: ``t``, ``output_names`` and ``result[name]``."""
+
+    def __init__(self, t, signals):
+        self.t = t
+        self._signals = signals
+        self.output_names = tuple(signals)
+
+    def __getitem__(self, name):
+        return self._signals[name]
+
+
+def test_maneuver_png_from_signal_names(tmp_path):
+    t = np.linspace(0.0, 3.0, 301)
+    s = np.sin(2 * t)
+    names = {"p_ref": 0.5 * s, "roll_rate": 0.45 * s, "delta_cmd": s,
+             "delta_c_aileron_right": 0.01 * s, "delta_c_rate_aileron_right": 0.02 * s,
+             "delta_c_aileron_left": -0.01 * s, "delta_s_aileron_right": 0.002 * s,
+             "delta_s_aileron_left": -0.002 * s, "HM_aileron_right": 0.3 * s}
+    path = tmp_path / "maneuver.png"
+    fig = plots.plot_maneuver(_Result(t, names), title="roll", path=path)
+    assert_png(path)
+    assert [ax.get_ylabel() for ax in fig.axes] == [
+        "delta_s, deg", "delta_c, deg", "roll rate, rad/s", "aero hinge moment, N m"]
+    legends = [[x.get_text() for x in ax.get_legend().get_texts()] for ax in fig.axes]
+    assert legends == [["aileron right", "aileron left"], ["aileron right", "aileron left"],
+                       ["roll rate", "reference"], ["aileron right"]]
+    # angles in degrees, the rates left out
+    np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(), np.degrees(0.002 * s))
+    # another roll-rate sensor name
+    fig = plots.plot_maneuver(_Result(t, {"p": s, "p_ref": s}), roll_rate="p")
+    assert [ax.get_ylabel() for ax in fig.axes] == ["roll rate, rad/s"]
+    with pytest.raises(ModelError, match="none of the maneuver outputs"):
+        plots.plot_maneuver(_Result(t, {"x": s}))
+
+
+def test_lco_amplitude_png(tmp_path):
+    rows = [{"speed": v, "amplitude_right_deg": a, "amplitude_left_deg": 0.5 * a,
+             "frequency_hz": None if a == 0 else 3.0 + 0.01 * v}
+            for v, a in ((10.0, 0.0), (15.0, 0.4), (20.0, 0.9))]
+    path = tmp_path / "lco.png"
+    fig = plots.plot_lco_amplitude(rows, gap_deg=0.5, flutter_speed=12.0, path=path,
+                                   title="sweep")
+    assert_png(path)
+    ax1, ax2 = fig.axes
+    assert_labelled(ax1, None, "deg")
+    assert_labelled(ax2, "m/s", "Hz")
+    assert np.isnan(ax2.lines[0].get_ydata()[0])
+    with pytest.raises(ModelError, match="no rows"):
+        plots.plot_lco_amplitude([])
+
+
+def test_every_public_name_from_the_package():
+    """``from aeroservo.plots import <name>`` for every public function of every module."""
+    import importlib
+
+    for module in ("_figures", "aero", "flutter", "lco", "modes", "time_histories"):
+        mod = importlib.import_module(f"aeroservo.plots.{module}")
+        for name in mod.__all__:
+            if name == "PathLike":
+                continue
+            assert getattr(plots, name) is getattr(mod, name), (module, name)
+            assert name in plots.__all__, name
+    assert set(plots.__all__) == {n for n in dir(plots) if n.startswith("plot_")} | {
+        "DPI", "save_figure"}
 
 
 # --------------------------------------------------------------------------------------------

@@ -4,10 +4,12 @@ module) and in-process for speed."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
 import pytest
+from cli_models import model_files
 
 from aeroservo.cli import main
 
@@ -42,12 +44,97 @@ def test_modes_table_output():
     assert "symmetric half model" in proc.stdout
     assert "antisymmetric half model" in proc.stdout
     assert "full aircraft: mass" in proc.stdout
+    assert "aileron mode (soft)" in proc.stdout
+
+
+def test_modes_of_a_model_file_match_the_builtin(tmp_path_factory, capsys):
+    """The UAV written to a model file and read back has bit-identical modes."""
+    files = model_files(tmp_path_factory)
+    assert main(["modes", "uav", "--json"]) == 0
+    builtin = json.loads(capsys.readouterr().out)
+    assert main(["modes", str(files["uav"]), "--json"]) == 0
+    from_file = json.loads(capsys.readouterr().out)
+    assert from_file.pop("model") == str(files["uav"])
+    builtin.pop("model")
+    assert from_file == builtin
+    assert "actuators" not in from_file  # one actuator: the UAV's layout
+
+
+def test_modes_per_actuator(tmp_path_factory, capsys):
+    """Two actuators (aileron, rudder in the plane): one comparison per actuator and half
+    model it moves in (its nominal stiffness, the other free), and one with all nominal."""
+    files = model_files(tmp_path_factory)
+    path = str(files["rudder"])
+    assert main(["modes", path, "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    acts = {a["name"]: a for a in doc["actuators"]}
+    assert list(acts) == ["aileron", "rudder"]
+    assert {"symmetric", "antisymmetric"} <= set(acts["aileron"])
+    assert "antisymmetric" in acts["rudder"] and "symmetric" not in acts["rudder"]
+    assert acts["rudder"]["mirrored"] is False and acts["rudder"]["k_nominal"] == 30.0
+    anti = [doc["antisymmetric"], acts["aileron"]["antisymmetric"],
+            acts["rudder"]["antisymmetric"]]
+    for cmp in anti:
+        assert len(cmp["fm"]) == 17
+        assert cmp["summary"]["max_error_below_40hz"] < 0.005
+        # the same soft structure (both actuators free) in every comparison
+        assert cmp["soft"]["direct"] == anti[0]["soft"]["direct"]
+    nominal = [tuple(c["nominal"]["direct"]) for c in anti]
+    assert len(set(nominal)) == 3  # all nominal, aileron nominal, rudder nominal differ
+    # the symmetric half has the aileron only: all nominal is the aileron's comparison
+    sym = doc["symmetric"]["nominal"]["direct"]
+    assert sym == pytest.approx(acts["aileron"]["symmetric"]["nominal"]["direct"], rel=1e-12)
+    assert main(["modes", path]) == 0
+    text = capsys.readouterr().out
+    assert "antisymmetric half model, actuator rudder nominal (others free)" in text
+    assert "antisymmetric half model, all actuators nominal" in text
+    assert not re.search(r"(?<!anti)symmetric half model, actuator rudder", text)
+
+
+def test_models_listing(capsys):
+    assert main(["models"]) == 0
+    text = capsys.readouterr().out
+    for name in ("uav", "goland", "conner1997", "typical_section"):
+        assert name in text
+    assert main(["model", "list", "--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["models"]}
+    assert {"uav", "goland", "conner1997", "typical_section"} <= set(rows)
+    assert rows["uav"]["kind"] == "aircraft" and all(r["description"] for r in rows.values())
+
+
+@pytest.mark.parametrize(("args", "model"), [
+    (["modes", "conner1997"], "conner1997"),
+    (["gaf", "typical_section"], "typical_section"),
+    (["rfa", "goland"], "goland"),
+    (["flutter", "conner1997"], "conner1997"),
+    (["trim", "typical_section"], "typical_section"),
+    (["simulate", "goland", "--speed", "10"], "goland"),
+    (["simulate", "typical_section", "--speed", "10", "--scenario", "roll-maneuver"],
+     "typical_section"),
+    (["model", "write", "conner1997", "x.toml"], "conner1997"),
+])
+def test_non_aircraft_model_one_line_exit_2(args, model, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: model {model!r} is a ") and err.count("\n") == 1
+    assert "needs" in err and "aircraft" in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_demo_of_a_non_aircraft_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--model", "conner1997", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "model 'conner1997' is a typical section" in err and err.count("\n") == 1
+    assert not out.exists()
 
 
 @pytest.mark.parametrize(
     "args,message",
     [
         (["modes", "nosuchmodel"], "unknown model 'nosuchmodel'"),
+        (["modes", "no/such/file.toml"], "not found"),
         (["modes", "uav", "--n-modes", "0"], "number of modes must be a positive integer"),
         (["modes", "uav", "--n-modes", "100000"], "100000 modes requested but the model has"),
     ],
@@ -64,7 +151,9 @@ def test_usage_error_exit_code(capsys):
     assert main(["nosuchcommand"]) == 2
     assert main(["--help"]) == 0
     out = capsys.readouterr().out
-    assert "modes" in out
+    for command in ("modes", "gaf", "rfa", "flutter", "trim", "simulate", "run", "demo",
+                    "validate", "models", "model"):
+        assert f" {command} " in out, command
 
 
 def test_ctrl_c_inside_a_callback_is_passed_on_not_printed(monkeypatch):

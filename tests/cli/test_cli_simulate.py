@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_models import model_files
 
 from aeroservo.cli import main
 
@@ -73,8 +74,14 @@ def test_simulate_gap_scales_the_response(capsys):
         (["simulate", "uav", "--scenario", "roll-maneuver", "--duration", "-1"], "duration"),
         (["simulate", "conner1997"], "--speed (m/s) is required"),
         (["simulate", "conner1997", "--speed", "10", "--scenario", "roll-maneuver"],
-         "uav model only"),
+         "aircraft models only"),
         (["simulate", "nosuch", "--speed", "20"], "unknown model 'nosuch'"),
+        (["simulate", "goland", "--speed", "20"], "needs conner1997 or an aircraft"),
+        (["simulate", "no/such.toml", "--scenario", "roll-maneuver"], "not found"),
+        (["simulate", "uav", "--scenario", "roll-maneuver", "--actuator", "rudder"],
+         "no actuator 'rudder'"),
+        (["simulate", "uav", "--scenario", "roll-maneuver", "--roll-rate", "p"],
+         "no sensor 'p'"),
         (["simulate", "conner1997", "--speed", "-3"], "speed"),
         (["simulate", "conner1997", "--speed", "10", "--duration", "0"], "duration"),
         (["simulate", "conner1997", "--speed", "10", "--dt", "5", "--duration", "10"], "dt"),
@@ -106,3 +113,22 @@ def test_simulate_unwritable_output_is_one_line_exit_2(tmp_path, capsys):
     assert code == 2
     assert err.startswith("error: cannot access") and err.count("\n") == 1
     assert not (blocker.parent / "out.csv").exists()
+
+
+def test_simulate_a_model_file_scenario(tmp_path_factory, tmp_path, capsys):
+    """A maneuver scenario on an aircraft given as a model file (the UAV's): JSON, CSV with
+    units from the signal names, and the maneuver figure."""
+    files = model_files(tmp_path_factory)
+    out, png = tmp_path / "th.csv", tmp_path / "th.png"
+    code = main(["simulate", str(files["uav"]), "--scenario", "roll-step-linear",
+                 "--duration", "1", "--json", "--out", str(out), "--plot", str(png)])
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["scenario"] == "roll-step-linear" and doc["actuator"] == "aileron"
+    assert doc["speed"] == 25.0 and doc["controller"]["kp"] > 0
+    assert set(doc["trim"]) == {"aileron"}
+    with out.open() as fh:
+        header = next(csv.reader(fh))
+    assert header[:3] == ["t_s", "p_ref_radpers", "roll_rate_radpers"]
+    assert "delta_s_aileron_right_rad" in header and "HM_aileron_left_Nm" in header
+    assert png.stat().st_size > 0

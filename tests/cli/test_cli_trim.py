@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import pytest
+from cli_models import model_files
 
 from aeroservo.cli import main
 
@@ -60,8 +61,22 @@ def test_trim_table():
     (["trim", "uav", "--gap-deg", "-0.5"], "half-gap"),
     (["trim", "uav", "--speed", "nan"], "speed"),
     (["trim", "nosuch"], "unknown model"),
+    (["trim", "conner1997"], "needs an aircraft"),
+    (["trim", "uav", "--actuator", "rudder"], "no actuator 'rudder'"),
+    (["trim", "uav", "--command-deg", "inf"], "--command-deg"),
 ])
 def test_trim_errors_one_line_exit_2(capsys, args, message):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and message in err and err.count("\n") == 1
+
+
+def test_trim_of_a_model_file_matches_the_builtin(tmp_path_factory, capsys):
+    files = model_files(tmp_path_factory)
+    assert main(["trim", "uav", "--json"]) == 0
+    builtin = json.loads(capsys.readouterr().out)
+    assert main(["trim", str(files["uav"]), "--aileron-deg", "-0.5", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["model"] == str(files["uav"])
+    for key in ("alpha_rad", "controls_rad", "xi", "lift", "actuators"):
+        assert doc[key] == builtin[key], key

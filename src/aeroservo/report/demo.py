@@ -96,9 +96,9 @@ def _check_out_dir(out: Path) -> None:
 
 
 def _stage_modes(res: DemoResult, aircraft) -> None:
-    from aeroservo.cli import _summary
     from aeroservo.plots import plot_mode_shape
     from aeroservo.structure.comparison import fm_comparison
+    from aeroservo.structure.comparison import table1_summary as _summary
 
     for sym in ("symmetric", "antisymmetric"):
         # Table 1 of the first actuator moving in this half model (the others free)
@@ -233,8 +233,8 @@ class _PkCheck:
 def _stage_flutter(res: DemoResult, aircraft, holder: dict) -> None:
     """As ``aeroservo flutter uav --plot DIR``: state-space study and figures (the p-k check
     runs in a second process, started before the ``rfa`` stage and collected by ``pk``)."""
+    from aeroservo.analysis.branches import structural_branches as _structural_branches
     from aeroservo.ase.aircraft_plants import aircraft_plants
-    from aeroservo.cli import _structural_branches
     from aeroservo.io.results import scenario_key
     from aeroservo.plots import plot_root_locus, plot_vg_vf
     from aeroservo.studies.flutter import flutter_study

@@ -14,7 +14,7 @@ For a half model with the actuator spring at its soft stiffness, it computes
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,17 +23,20 @@ from aeroservo.structure.fictitious import FictitiousMassBasis
 from aeroservo.structure.model import ScalarMass, StructuralModel
 from aeroservo.structure.modes import ModalBasis, mac, normal_modes
 
-__all__ = ["FMComparison", "StiffnessCase", "fm_comparison"]
+__all__ = ["FMComparison", "StiffnessCase", "fm_comparison", "fm_comparison_all",
+           "table1_summary"]
 
 
 @dataclass(frozen=True, eq=False)
 class StiffnessCase:
     """Cleaned and direct modes for one actuator stiffness."""
 
-    stiffness: float  #: N m/rad
+    stiffness: float  #: N m/rad (NaN when several springs change: see ``stiffnesses``)
     cleaned: ModalBasis
     direct: ModalBasis
     without_fm: ModalBasis | None = None
+    #: spring name -> stiffness (N m/rad) when several springs change together
+    stiffnesses: Mapping[str, float] | None = None
 
     @staticmethod
     def _errors(a: ModalBasis, b: ModalBasis, n_rigid: int) -> np.ndarray:
@@ -78,6 +81,44 @@ class FMComparison:
             if case.without_fm is not None:
                 out[key]["without_fm"] = hz(case.without_fm)
         return out
+
+    def summary(self) -> dict:
+        """The error figures of this comparison (:func:`table1_summary`)."""
+        return table1_summary(self)
+
+
+def table1_summary(comparison: FMComparison) -> dict:
+    """Error figures of one Table-1 comparison (relative errors; frequencies in Hz).
+
+    Keys: ``n_rigid``; ``max_error_below_40hz`` (largest relative error of an FM-cleaned
+    elastic frequency against the direct one, elastic modes below 40 Hz, soft and nominal
+    actuator), ``max_error_all_but_highest`` (the same over all elastic modes but the
+    highest), ``min_mac`` (smallest MAC of a cleaned elastic mode with the direct one, all
+    but the highest); ``aileron_soft_cleaned_hz`` / ``aileron_soft_direct_hz`` (the lowest
+    elastic mode with the soft actuator: the free surface's rotation); and, without the
+    fictitious mass, ``without_fm_nominal_max_error`` (nominal from the soft basis),
+    ``without_fm_soft_max_error`` (soft from the nominal basis) and
+    ``without_fm_soft_aileron_hz`` (its lowest elastic mode).
+    """
+    cmp = comparison
+    r = cmp.n_rigid
+    out: dict = {"n_rigid": r}
+    below, allbut, macs = [], [], []
+    for case in (cmp.soft, cmp.nominal):
+        f = case.direct.frequencies[r:]
+        e = case.frequency_errors(r)
+        below.append(float(e[f < 40.0].max(initial=0.0)))
+        allbut.append(float(e[:-1].max(initial=0.0)))
+        macs.append(float(case.mac_diagonal(r)[:-1].min(initial=1.0)))
+    out["max_error_below_40hz"] = max(below)
+    out["max_error_all_but_highest"] = max(allbut)
+    out["min_mac"] = min(macs)
+    out["aileron_soft_cleaned_hz"] = float(cmp.soft.cleaned.frequencies[r])
+    out["aileron_soft_direct_hz"] = float(cmp.soft.direct.frequencies[r])
+    out["without_fm_nominal_max_error"] = float(np.max(cmp.nominal.without_fm_errors(r)[:-1]))
+    out["without_fm_soft_max_error"] = float(np.max(cmp.soft.without_fm_errors(r)[:-1]))
+    out["without_fm_soft_aileron_hz"] = float(cmp.soft.without_fm.frequencies[r])
+    return out
 
 
 def _count_rigid(basis: ModalBasis, tol_hz: float) -> int:
@@ -125,5 +166,51 @@ def fm_comparison(
     )
     # rigid-body modes: the zero frequencies of the free structure (the soft mechanism of
     # the actuator is elastic, however low)
+    n_rigid = _count_rigid(direct_nominal, rigid_tol_hz)
+    return FMComparison(fm=fm, soft=soft, nominal=nominal, n_rigid=n_rigid)
+
+
+def fm_comparison_all(
+    model: StructuralModel,
+    nominal_stiffness: Mapping[str, float],
+    fictitious_masses: Sequence[ScalarMass],
+    n_modes: int = 17,
+    *,
+    rigid_tol_hz: float = 1e-3,
+) -> FMComparison:
+    """The Table-1 comparison with several actuator springs changed together: ``model`` has
+    every spring named in ``nominal_stiffness`` at its soft stiffness, the nominal case sets
+    them all to their nominal stiffness (N m/rad). With one spring this is
+    :func:`fm_comparison`."""
+    if not nominal_stiffness:
+        raise ValueError("fm_comparison_all: no springs given")
+    springs = dict(nominal_stiffness)
+    soft_k = {name: model.spring(name).stiffness for name in springs}
+    fm = FictitiousMassBasis.build(model, n_modes, fictitious_masses)
+    direct_soft = normal_modes(model, n_modes, name=f"{model.name} direct soft")
+    nominal_model = model
+    for name, k in springs.items():
+        nominal_model = nominal_model.with_spring_stiffness(name, k)
+    direct_nominal = normal_modes(nominal_model, n_modes, name=f"{model.name} direct nominal")
+    plain_soft = FictitiousMassBasis.without_fictitious_masses(direct_soft)
+    plain_nominal = FictitiousMassBasis.without_fictitious_masses(direct_nominal)
+
+    def one(values: Mapping[str, float]) -> float:
+        return float(next(iter(values.values()))) if len(values) == 1 else float("nan")
+
+    soft = StiffnessCase(
+        one(soft_k),
+        fm.modal_model(name=f"{model.name} FM cleaned soft"),
+        direct_soft,
+        plain_nominal.modal_model(soft_k, name=f"{model.name} soft without FM"),
+        stiffnesses=soft_k,
+    )
+    nominal = StiffnessCase(
+        one(springs),
+        fm.modal_model(springs, name=f"{model.name} FM cleaned nominal"),
+        direct_nominal,
+        plain_soft.modal_model(springs, name=f"{model.name} nominal without FM"),
+        stiffnesses=springs,
+    )
     n_rigid = _count_rigid(direct_nominal, rigid_tol_hz)
     return FMComparison(fm=fm, soft=soft, nominal=nominal, n_rigid=n_rigid)

@@ -1,0 +1,5 @@
+"""``python -m aeroservo.cli``: the ``aeroservo`` command."""
+
+from aeroservo.cli import run
+
+run()

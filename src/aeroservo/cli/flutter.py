@@ -1,0 +1,96 @@
+"""``aeroservo flutter``: linear flutter of every actuator configuration."""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from aeroservo.cli.app import MODEL_HELP, app, console, file_stem, resolve_aircraft
+
+SYMMETRIES = ("symmetric", "antisymmetric")
+
+
+@app.command()
+def flutter(
+    model: Annotated[str, typer.Argument(help=MODEL_HELP)] = "uav",
+    v_min: Annotated[float, typer.Option(help="lowest speed, m/s")] = 5.0,
+    v_max: Annotated[float, typer.Option(help="highest speed, m/s")] = 60.0,
+    dv: Annotated[float, typer.Option(help="speed step of the root locus, m/s")] = 1.0,
+    pk: Annotated[bool, typer.Option(help="also run the p-k method on the tabulated GAFs "
+                                          "(half models)")] = True,
+    plot: Annotated[str | None, typer.Option(help="write V-g/V-f and root-locus PNGs into "
+                                                  "this directory")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+) -> None:
+    """Linear flutter and divergence of every actuator configuration.
+
+    At the model's air density (uav: sea level, rho = 1.225 kg/m^3, incompressible): root
+    loci of the symmetric, antisymmetric and asymmetric plants
+    (Eq. 6 with Roger's approximation, the model's flutter lags: uav 6) for every actuator
+    configuration: all connected (nominal stiffness), all disconnected and, with several
+    actuators, each disconnected alone; with every flutter and divergence point in the speed
+    range (speeds in m/s, frequencies in Hz). Crossings whose reduced frequency lies beyond
+    the fitted range (uav: k > 3) are listed apart as extrapolated.
+    """
+    import numpy as np
+
+    from aeroservo.analysis.branches import structural_branches
+    from aeroservo.ase.aircraft_plants import aircraft_plants, configurations
+    from aeroservo.errors import ModelError
+    from aeroservo.studies.flutter import flutter_study, pk_case
+
+    if not (0.0 < v_min < v_max) or dv <= 0.0:
+        raise ModelError(f"speed range {v_min}..{v_max} step {dv} m/s: need 0 < v_min < v_max "
+                         "and dv > 0")
+    ac = resolve_aircraft(model, "flutter")
+    speeds = np.arange(v_min, v_max + 1e-9, dv)
+    plants = aircraft_plants(ac)
+    configs = configurations(ac)
+    cases = flutter_study(plants, speeds, actuators=configs)
+    pk_cases = ([pk_case(plants, s, a, speeds) for s in SYMMETRIES for a in configs]
+                if pk else [])
+    if plot:
+        from pathlib import Path
+
+        from aeroservo.plots import plot_root_locus, plot_vg_vf
+
+        out_dir = Path(plot)
+        for c in cases:
+            if c.locus is None:
+                continue
+            branches = structural_branches(c.locus, plants.bases[c.symmetry].frequencies)
+            stem = file_stem(ac.name, c.symmetry, c.actuator)
+            title = f"{model} {c.symmetry}, actuator {c.actuator}"
+            plot_vg_vf(c.locus, c.points, title=title, path=out_dir / f"{stem}_vg.png",
+                       max_frequency_hz=30.0, branches=branches)
+            plot_root_locus(c.locus, c.points, title=title,
+                            path=out_dir / f"{stem}_root_locus.png", max_frequency_hz=30.0,
+                            branches=branches)
+    if as_json:
+        doc = {"model": model, "speeds": [float(speeds[0]), float(speeds[-1]), float(dv)],
+               "density": plants.density, "configurations": list(configs),
+               "cases": [c.as_dict() for c in cases],
+               "pk_cases": [c.as_dict() for c in pk_cases]}
+        typer.echo(json.dumps(doc, indent=1))
+        return
+    con = console()
+    table = Table(title=f"{model}: flutter and divergence, {speeds[0]:g}-{speeds[-1]:g} m/s, "
+                        f"rho {plants.density:g} kg/m^3")
+    for col in ("plant", "actuator", "kind", "speed m/s", "frequency Hz", "k", "ends m/s"):
+        table.add_column(col, justify="right")
+    for c in list(cases) + pk_cases:
+        if not c.points:
+            table.add_row(c.symmetry, c.actuator, "none", "", "", "", "")
+        for p in c.points:
+            table.add_row(c.symmetry, c.actuator, p.kind, f"{p.speed:.2f}",
+                          f"{p.frequency_hz:.3f}",
+                          "" if p.reduced_frequency is None else f"{p.reduced_frequency:.3f}",
+                          "" if p.speed_end is None else f"{p.speed_end:.2f}")
+    con.print(table)
+    n_ext = sum(len(c.extrapolated) for c in cases)
+    if n_ext:
+        con.print(f"({n_ext} further crossings at k > {plants.k_max:g}, beyond the fitted "
+                  "aerodynamics, are not listed: --json gives them as extrapolated_points)")

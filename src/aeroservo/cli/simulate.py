@@ -1,0 +1,233 @@
+"""``aeroservo simulate``: one free-play time history and its limit-cycle analysis."""
+
+from __future__ import annotations
+
+import json
+import time
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from aeroservo.cli.app import MODEL_HELP, app, console, resolve_aircraft, write_text_atomic
+
+#: the built-in typical section the simulate command runs (every other model: an aircraft)
+CONNER = "conner1997"
+
+
+@app.command()
+def simulate(
+    model: Annotated[str, typer.Argument(help="'conner1997' (typical section) or an aircraft: "
+                                              + MODEL_HELP)],
+    speed: Annotated[float | None, typer.Option(
+        help="airspeed, m/s (required for conner1997; aircraft default 25)")] = None,
+    scenario: Annotated[str | None, typer.Option(
+        help="aircraft: open-loop-step, roll-step-linear, roll-step-freeplay or "
+             "roll-maneuver")] = None,
+    duration: Annotated[float | None, typer.Option(
+        help="simulated time, s (default: conner1997 100; aircraft 60, 20 for "
+             "roll-step-linear, 100 for roll-maneuver)")] = None,
+    dt: Annotated[float, typer.Option(help="output time step, s (conner1997)")] = 0.0025,
+    gap_deg: Annotated[float | None, typer.Option(
+        "--gap-deg", help="free-play half-gap, deg (default: conner1997 2.12; aircraft 0.5)")
+    ] = None,
+    aileron_deg: Annotated[float, typer.Option(
+        "--aileron-deg", "--command-deg",
+        help="aircraft: commanded symmetric deflection of the roll actuator in the trim, "
+             "deg")] = -0.5,
+    actuator: Annotated[str | None, typer.Option(
+        help="aircraft: the roll actuator with free play, a mirrored pair (default: the "
+             "first mirrored one, uav 'aileron'); the others are connected")] = None,
+    roll_rate: Annotated[str, typer.Option(
+        "--roll-rate", help="aircraft: the roll-rate sensor")] = "roll_rate",
+    out: Annotated[str | None, typer.Option(help="write the time history to this CSV "
+                                                 "file")] = None,
+    plot: Annotated[str | None, typer.Option(help="write a time-history figure (PNG)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+) -> None:
+    """One free-play time history and its limit-cycle analysis.
+
+    Exact event-driven integration of the linear plant of Eq. 6 closed by the free-play
+    elements (Eqs. 10-11). conner1997: the flap free play of Conner et al. (1997), released
+    at rest from alpha(0) = 0.1 x half-gap; LCO analysis per output over the second half:
+    status (lco, decaying, growing, steady, irregular, diverged), amplitude, RMS about the
+    mean, mean and frequency; outputs h (m, positive down), alpha and beta (deg at the
+    interface, rad in the CSV). An aircraft (uav, or a model file): the maneuver studies of
+    the reference paper (Secs. V-VI, Figs. 4, 6-8) relative to the trimmed 1-g level flight
+    with free play of the roll actuator: the LCO of each side's spring deformation delta_s
+    (deg), the roll-rate tracking, the controller's margins.
+    """
+    import math
+
+    from aeroservo.errors import ModelError
+
+    if model != CONNER:
+        from aeroservo.models.registry import MODELS
+
+        entry = MODELS.get(model)
+        if entry is not None and not entry.is_aircraft:
+            raise ModelError(f"model {model!r} is a {entry.kind}; `aeroservo simulate` needs "
+                             f"{CONNER} or an aircraft (a built-in one or a model file)")
+        aircraft = resolve_aircraft(model, "simulate")
+        _simulate_aircraft(aircraft, model, scenario, 25.0 if speed is None else speed,
+                           duration, 0.5 if gap_deg is None else gap_deg, aileron_deg,
+                           actuator, roll_rate, out, plot, as_json)
+        return
+    if scenario is not None:
+        raise ModelError("simulate: --scenario applies to aircraft models only (conner1997 is "
+                         "a typical section)")
+    if speed is None:
+        raise ModelError("simulate: --speed (m/s) is required for conner1997")
+    duration = 100.0 if duration is None else duration
+    from aeroservo.models.conner import DOFS, build_conner
+    from aeroservo.nonlinear.lco import lco_analysis
+
+    section = build_conner()
+    gap = None if gap_deg is None else math.radians(gap_deg)
+    t0 = time.perf_counter()
+    res = section.simulate(speed, duration=duration, dt=dt, gap=gap)
+    seconds = time.perf_counter() - t0
+    lco = lco_analysis(res, list(DOFS))
+    units = {"h": "m", "alpha": "deg", "beta": "deg"}
+    scale = {"h": 1.0, "alpha": 180.0 / math.pi, "beta": 180.0 / math.pi}
+
+    def summary(name: str) -> dict:
+        a = lco[name]
+        return {"status": a.status, "amplitude": a.amplitude * scale[name],
+                "rms": a.rms * scale[name], "mean": a.mean * scale[name],
+                "frequency_hz": a.frequency_hz, "growth_rate": a.growth_rate,
+                "cycles": a.cycles, "unit": units[name], "reason": a.reason}
+
+    if out:
+        cols = [res.t] + [res[n] for n in DOFS]
+        lines = ["t_s,h_m,alpha_rad,beta_rad"]
+        lines += [",".join(repr(float(c[i])) for c in cols) for i in range(res.t.size)]
+        write_text_atomic(out, "\n".join(lines) + "\n")
+    if plot:
+        from aeroservo.plots import plot_time_histories
+
+        plot_time_histories(res.t, {"h": res["h"] * 100.0,
+                                    "alpha": np.degrees(res["alpha"]),
+                                    "beta": np.degrees(res["beta"])},
+                            units={"h": "cm", "alpha": "deg", "beta": "deg"},
+                            title=f"{model}, {speed:g} m/s", path=plot)
+    doc = {"model": model, "speed": float(speed), "duration": float(res.t[-1]),
+           "dt": float(dt), "gap_deg": math.degrees(section.params.delta if gap is None
+                                                    else gap),
+           "simulation_status": res.status, "events": res.stats.events, "seconds": seconds,
+           "outputs": {n: summary(n) for n in DOFS}}
+    if as_json:
+        typer.echo(json.dumps(doc, indent=1))
+        return
+    con = console()
+    con.print(f"[bold]{model}[/] at {speed:g} m/s: {doc['duration']:g} s simulated "
+              f"({res.status}, {res.stats.events} free-play switches, {seconds:.2f} s); "
+              f"half-gap {doc['gap_deg']:.4g} deg; LCO analysis of the second half")
+    table = Table()
+    for c in ("output", "status", "amplitude", "RMS", "mean", "frequency Hz", "unit"):
+        table.add_column(c, justify="right")
+    for n, s in doc["outputs"].items():
+        table.add_row(n, s["status"], f"{s['amplitude']:.5g}", f"{s['rms']:.5g}",
+                      f"{s['mean']:.3g}",
+                      "" if s["frequency_hz"] is None else f"{s['frequency_hz']:.4f}", s["unit"])
+    con.print(table)
+
+
+def _simulate_aircraft(aircraft, model: str, scenario: str | None, speed: float,
+                       duration: float | None, gap_deg: float, aileron_deg: float,
+                       actuator: str | None, roll_rate: str, out: str | None,
+                       plot: str | None, as_json: bool) -> None:
+    """``aeroservo simulate MODEL --scenario NAME``: one maneuver study of the paper on an
+    aircraft (:mod:`aeroservo.studies.scenarios`)."""
+    import math
+
+    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.errors import ModelError
+    from aeroservo.studies.scenarios import SCENARIOS, maneuver_study, run_scenario
+
+    where = f"simulate {model}"
+    if scenario is None:
+        raise ModelError(f"{where}: --scenario is required (one of {list(SCENARIOS)})")
+    if scenario not in SCENARIOS:
+        raise ModelError(f"{where}: unknown scenario {scenario!r} (expected one of "
+                         f"{list(SCENARIOS)})")
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise ModelError(f"{where}: --duration must be a positive number of seconds, "
+                         f"got {duration}")
+    if actuator is not None:  # named ones checked before the plants are built
+        aircraft.actuator(actuator)
+    aircraft.sensor(roll_rate)
+    t0 = time.perf_counter()
+    plants = aircraft_plants(aircraft, rfa="minimum_state")
+    study = maneuver_study(plants, speed=speed, gap_deg=gap_deg,
+                           aileron_command_deg=aileron_deg, actuator=actuator,
+                           roll_rate=roll_rate)
+    t_setup = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sr = run_scenario(scenario, study, duration=duration)
+    seconds = time.perf_counter() - t0
+    res = sr.result
+    doc = sr.as_dict()
+    doc["simulation_s"] = seconds
+    doc["setup_s"] = t_setup
+    if out:
+        names = list(res.output_names)
+        unit = {n: ("rad" if n.startswith("delta") else "rad/s" if n in ("p_ref", roll_rate)
+                    else "N m" if n.startswith("HM") else "-") for n in names}
+        header = ",".join(["t_s"] + [f"{n}_{unit[n].replace(' ', '').replace('/', 'per')}"
+                                     for n in names])
+        cols = [res.t] + [res[n] for n in names]
+        lines = [header] + [",".join(repr(float(c[i])) for c in cols)
+                            for i in range(res.t.size)]
+        write_text_atomic(out, "\n".join(lines) + "\n")
+    if plot:
+        from aeroservo.plots import plot_maneuver
+
+        plot_maneuver(res, roll_rate=roll_rate, path=plot,
+                      title=f"{aircraft.name} {scenario}, {speed:g} m/s, {study.actuator} "
+                            f"free play +-{gap_deg:g} deg")
+    if as_json:
+        typer.echo(json.dumps(doc, indent=1, default=float))
+        return
+    con = console()
+    con.print(f"[bold]{model} {scenario}[/] at {speed:g} m/s: {res.t[-1]:g} s simulated "
+              f"({res.status}, {len(res.events)} free-play switches, {seconds:.2f} s; setup "
+              f"{t_setup:.1f} s); trim alpha {doc['alpha_deg']:.3f} deg")
+    if doc["controller"] is not None and scenario != "open-loop-step":
+        m = doc["margins"] or {}
+
+        def num(key: str, fmt: str) -> str:
+            v = m.get(key)
+            return "n/a" if v is None else format(float(v), fmt)
+
+        con.print(f"PI kp = {float(doc['controller']['kp']):.4g} rad/(rad/s), ki = "
+                  f"{float(doc['controller']['ki']):.4g} rad/rad; at the actuator input: gain "
+                  f"margin {num('gain_margin_db', '.2f')} dB, phase margin "
+                  f"{num('phase_margin_deg', '.1f')} deg (--json for all)")
+    if doc["step_response"] is not None:
+        sp = doc["step_response"]
+        ts = sp["settling_time_5pct"]
+        con.print(f"roll-rate step {sp['p_cmd']:.4g} rad/s: final {sp['final']:.4g} rad/s "
+                  f"(error {100 * sp['final_error']:.2f} %), 5 % settling time "
+                  + ("not reached" if ts is None else f"{ts:.2f} s"))
+    con.print(f"command: {json.dumps(doc['command'], default=float)}")
+    if doc["lco"]:
+        table = Table(title="oscillations of the spring deformations delta_s")
+        for c in ("output", "amplitude deg", "frequency Hz", "t_start s", "t_end s"):
+            table.add_column(c, justify="right")
+        for e in doc["lco"]:
+            f = e["frequency_hz"]
+            table.add_row(e["output"], f"{e['amplitude_deg']:.4f}",
+                          "" if f is None else f"{f:.3f}", f"{e['t_start']:.2f}",
+                          f"{e['t_end']:.2f}")
+        con.print(table)
+    for p in doc["passes"]:
+        con.print(f"{p['output']} {p['pass']} pass {p['t_start']:g}-{p['t_end']:g} s: LCO "
+                  f"amplitude {p['amplitude_deg']:.4f} deg")
+    if doc["roll_rate_tracking_rms"] is not None:
+        con.print(f"roll-rate tracking RMS / command: {doc['roll_rate_tracking_rms']:.4f}")
+    fl = doc["disconnected_flutter"]
+    con.print(f"{study.actuator} disconnected: unstable root at {speed:g} m/s "
+              f"{doc['disconnected_root_hz']:.3f} Hz; symmetric flutter "
+              + ("none" if fl is None else f"{fl['speed']:.2f} m/s, {fl['frequency_hz']:.3f} Hz"))
