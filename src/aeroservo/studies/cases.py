@@ -29,6 +29,8 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
     [trim]
     aileron_command_deg = -0.5  # commanded symmetric deflection of the free-play actuator
                                 # in the 1-g trim, deg
+    pitch_actuator = "elevator" # an actuator whose command trims the pitching moment, for a
+                                # model without a kinematic trim control (default none)
 
     [controller]                # PI roll-rate controller (closed-loop runs only) commanding
                                 # the free-play actuator antisymmetrically (right +, left -)
@@ -152,6 +154,7 @@ class CaseSpec:
     aileron_command_deg: float
     actuator: str  #: the free-play (roll) actuator
     sensor: str  #: the roll-rate sensor
+    pitch_actuator: str | None  #: the actuator trimming the pitching moment, if any
     design: str | None  #: "auto", or None for fixed gains
     kp: float | None
     ki: float | None
@@ -266,7 +269,15 @@ def read_case(path: str | Path) -> CaseSpec:
 
     # [trim]
     tr = tab("trim")
-    r.keys(("trim",), tr, ("aileron_command_deg",))
+    r.keys(("trim",), tr, ("aileron_command_deg", "pitch_actuator"))
+    pitch_actuator = None
+    if "pitch_actuator" in tr:
+        pitch_actuator = r.string(("trim", "pitch_actuator"), tr["pitch_actuator"])
+        names = [a.name for a in aircraft.actuators if a.name != actuator]
+        if pitch_actuator not in names:
+            raise src.error(("trim", "pitch_actuator"), f"unknown actuator "
+                            f"{pitch_actuator!r}: expected one of {names} (not the free-play "
+                            "actuator)")
     cmd = r.number(("trim", "aileron_command_deg"), tr.get("aileron_command_deg", -0.5),
                    unit="deg")
 
@@ -370,7 +381,7 @@ def read_case(path: str | Path) -> CaseSpec:
     return CaseSpec(path=src.path, model_name=model_name, model_file=model_file,
                     speeds=speeds, density=density, gap_right_deg=gaps["right"],
                     gap_left_deg=gaps["left"], aileron_command_deg=cmd, actuator=actuator,
-                    sensor=sensor, units=units, design=design,
+                    sensor=sensor, pitch_actuator=pitch_actuator, units=units, design=design,
                     kp=kp, ki=ki, gain_margin_db=gm, phase_margin_deg=pm, scenario=scenario,
                     command_signal=signal, command_times=times, command_values=values,
                     duration=duration, output_rate=rate, signals=signals, angles=angles,
@@ -440,7 +451,8 @@ def _study(spec: CaseSpec, plants, speed: float):
     trim = trim_aircraft(plants, speed, spec.density,
                          commands={act.name: math.radians(spec.aileron_command_deg)},
                          free_play={act.name: gr if equal else (gr, gl)},
-                         route="symmetric" if equal else "asymmetric", roll_actuator=act.name)
+                         route="symmetric" if equal else "asymmetric", roll_actuator=act.name,
+                         pitch_actuator=spec.pitch_actuator)
     design: Any = None
     if spec.closed_loop:
         if spec.design == "auto":

@@ -206,7 +206,7 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
                    gap_deg: float | tuple[float, float] = DEFAULT_GAP_DEG,
                    aileron_command_deg: float = DEFAULT_AILERON_DEG,
                    actuator: str | None = None, roll_rate: str = "roll_rate",
-                   design=None) -> ManeuverStudy:
+                   design=None, pitch_actuator: str | None = None) -> ManeuverStudy:
     """Plant, trim with free play and PI design at one speed (m/s).
 
     Parameters
@@ -221,6 +221,9 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
         other actuator is connected at its nominal stiffness.
     roll_rate : the roll-rate sensor.
     design : a PIDesign to use instead of designing one (:func:`design_pi`).
+    pitch_actuator : an actuator (e.g. an elevator) whose symmetric command trims the
+        aircraft in pitch, for an aircraft without a kinematic trim control
+        (:func:`~aeroservo.studies.trim.trim_aircraft`).
     """
     from aeroservo.control.design import design_pi
     from aeroservo.studies.flutter import flutter_study
@@ -246,7 +249,7 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
     gaps = {act.name: gap if gap == gap_left else (gap, gap_left)}
     trim = trim_aircraft(plants, speed, commands={act.name: cmd}, free_play=gaps,
                          route="symmetric" if gap == gap_left else "asymmetric",
-                         roll_actuator=act.name)
+                         roll_actuator=act.name, pitch_actuator=pitch_actuator)
     if design is None:
         design = design_pi(plant, k_theta=k_theta, roll_rate=roll_rate, surface=act.name)
     ev = np.linalg.eigvals(plant.A)

@@ -340,8 +340,23 @@ def aircraft_statics(plants_or_aircraft, *, trim_controls: Sequence[str] | None 
                     roll_actuator, cache)[0]
 
 
+def _pitch_actuator(aircraft, name, route: str, roll: str | None) -> str | None:
+    """The actuator whose symmetric command is a trim unknown (symmetric route), or None."""
+    if name is None:
+        return None
+    a = aircraft.actuator(name)
+    if "symmetric" not in aircraft.actuator_symmetries(a):
+        raise ModelError(f"trim: pitch_actuator {name!r} does not move in the symmetric half "
+                         "model")
+    if route != "symmetric":
+        raise ModelError(f"trim: pitch_actuator {name!r} applies to the symmetric route (the "
+                         "asymmetric route's command unknown is the roll actuator's "
+                         f"differential{'' if roll is None else f', {roll!r}'})")
+    return a.name
+
+
 def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll_actuator,
-             cache) -> tuple[AircraftStatics, float]:
+             cache, pitch_actuator=None) -> tuple[AircraftStatics, float]:
     """The statics and the default density (the plants', else the aircraft's)."""
     aircraft, plants = _resolve(plants_or_aircraft)
     density = float(aircraft.gaf.density if plants is None else plants.density)
@@ -352,6 +367,7 @@ def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll
     roll = _roll_actuator(aircraft, roll_actuator, gaps, cmds)  # validated on either route
     if route == "symmetric":
         roll = None
+    pitch = _pitch_actuator(aircraft, pitch_actuator, route, roll)
     symmetries = ("symmetric",) if route == "symmetric" else ("symmetric", "antisymmetric")
     bases, gafs = _data(aircraft, plants, cache, symmetries)
     mp = mass_properties(aircraft.half("symmetric", "free_play"))
@@ -371,7 +387,8 @@ def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll
                                      gaps[a.name][0], aircraft.half_factor(a), h))
         st = StaticModel(Mhh=bs.Mhh, Khh=ks, Q0=qs, controls=controls, gravity=gs,
                          rigid=rs, actuators=tuple(acts), reference_length=L,
-                         name=f"{aircraft.name} symmetric half")
+                         name=f"{aircraft.name} symmetric half",
+                         differential=None if pitch is None else {pitch: 1.0})
         return AircraftStatics(st, route, SYMMETRIC_FIXED, bs.n_modes, tuple(cg)), density
 
     ba = bases["antisymmetric"]
@@ -448,7 +465,7 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
                   commands: Mapping[str, SideValue] | None = None,
                   free_play: Mapping[str, SideValue] | None = None,
                   route: Route | None = None, roll_actuator: str | bool | None = None,
-                  cache="default") -> TrimResult:
+                  pitch_actuator: str | None = None, cache="default") -> TrimResult:
     """Steady 1-g level-flight trim of an aircraft with actuator free play (Sec. IV of the
     reference paper; the modal statics (T1) of :mod:`aeroservo.analysis.trim` with Eq. 10).
 
@@ -463,6 +480,10 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
     trim_controls, commands, free_play, route, roll_actuator, cache : see
         :func:`aircraft_statics` (angles in rad; e.g. the paper's UAV trim is
         ``commands={"aileron": PAPER_AILERON_COMMAND}, free_play={"aileron": PAPER_GAP}``).
+    pitch_actuator : an actuator (e.g. an elevator) whose symmetric command is a trim
+        unknown on the symmetric route, for an aircraft trimmed in pitch by an actuated
+        surface instead of a kinematic trim control; the result's ``differential`` is then
+        that command (rad) and the actuator's ``command`` includes it.
 
     Returns
     -------
@@ -487,7 +508,7 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
     if density is not None:
         positive_number("trim: density (kg/m^3)", density)
     st, default_density = _statics(plants_or_aircraft, trim_controls, commands, free_play,
-                                   route, roll_actuator, cache)
+                                   route, roll_actuator, cache, pitch_actuator)
     return trim(st.statics, velocity=speed,
                 density=default_density if density is None else density, attitude="ry",
                 lift="tz", fixed=st.fixed)
