@@ -28,7 +28,7 @@ def test_readme_python_snippets_run(capsys):
     os.chdir(ROOT)
     try:
         for i, code in enumerate(_snippets()):
-            exec(compile(code, f"README.md python snippet {i + 1}", "exec"), ns)  # noqa: S102
+            exec(compile(code, f"README.md python snippet {i + 1}", "exec"), ns)
     finally:
         os.chdir(cwd)
     out = capsys.readouterr().out
