@@ -9,41 +9,12 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
+from aeroservo.ase.aircraft import SYMMETRIES
 from aeroservo.cli.app import MODEL_HELP, app, console, resolve_aircraft
+from aeroservo.studies.modes import aircraft_comparisons
 
-SYMMETRIES = ("symmetric", "antisymmetric")
 _COLUMNS = ["mode", "FM", "soft cleaned", "soft direct", "nominal cleaned", "nominal direct",
             "nominal w/o FM", "soft w/o FM"]
-
-
-def aircraft_comparisons(aircraft, n_modes: int) -> tuple[dict, dict]:
-    """The Table-1 comparisons of an aircraft: ``(per_actuator, combined)``.
-
-    ``per_actuator[name][symmetry]``: that actuator at its nominal stiffness, the others free
-    (at their free-play stiffness), in each half model it moves in; ``combined[symmetry]``:
-    every actuator of the half at its nominal stiffness (the one actuator's comparison when
-    there is only one; absent for a half model no actuator moves in). The half models carry
-    every actuator's fictitious mass (Eq. 1)."""
-    from aeroservo.structure.comparison import fm_comparison, fm_comparison_all
-
-    per: dict = {}
-    for a in aircraft.actuators:
-        per[a.name] = {
-            sym: fm_comparison(aircraft.half(sym, "free_play"), a.spring,
-                               aircraft.fictitious_masses(sym),
-                               aircraft.half_factor(a) * a.k_nominal, n_modes)
-            for sym in SYMMETRIES if sym in aircraft.actuator_symmetries(a)}
-    combined: dict = {}
-    for sym in SYMMETRIES:
-        acts = aircraft.actuators_in(sym)
-        if len(aircraft.actuators) == 1 and acts:
-            combined[sym] = per[acts[0].name][sym]
-        elif acts:
-            combined[sym] = fm_comparison_all(
-                aircraft.half(sym, "free_play"),
-                {a.spring: aircraft.half_factor(a) * a.k_nominal for a in acts},
-                aircraft.fictitious_masses(sym), n_modes)
-    return per, combined
 
 
 def _entry(cmp) -> dict:

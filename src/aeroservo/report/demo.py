@@ -97,20 +97,14 @@ def _check_out_dir(out: Path) -> None:
 
 def _stage_modes(res: DemoResult, aircraft) -> None:
     from aeroservo.plots import plot_mode_shape
-    from aeroservo.structure.comparison import fm_comparison
-    from aeroservo.structure.comparison import table1_summary as _summary
+    from aeroservo.studies.modes import aircraft_comparisons
 
-    for sym in ("symmetric", "antisymmetric"):
-        # Table 1 of the first actuator moving in this half model (the others free)
-        acts = aircraft.actuators_in(sym)
-        if not acts:
-            continue
-        a = acts[0]
-        cmp = fm_comparison(aircraft.half(sym, "free_play"), a.spring,
-                            list(aircraft.fictitious_masses(sym)),
-                            aircraft.half_factor(a) * a.k_nominal, res.inputs["n_modes"])
+    # Table 1 of each half model: every actuator moving in it at its nominal stiffness (the
+    # one actuator's comparison for a single-actuator aircraft such as the UAV)
+    _, combined = aircraft_comparisons(aircraft, res.inputs["n_modes"])
+    for sym, cmp in combined.items():
         res.table1[sym] = cmp
-        res.table1_summary[sym] = _summary(cmp)
+        res.table1_summary[sym] = cmp.summary()
     # the first elastic modes of the antisymmetric half model (free actuators, direct)
     cmp = res.table1["antisymmetric"]
     model = aircraft.half("antisymmetric", "free_play")

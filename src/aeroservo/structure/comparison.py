@@ -144,30 +144,8 @@ def fm_comparison(
     n_modes : modes retained in every basis (rigid-body modes included).
     rigid_tol_hz : frequencies below this (Hz) in the direct soft solution count as rigid.
     """
-    soft_k = model.spring(actuator).stiffness
-    fm = FictitiousMassBasis.build(model, n_modes, fictitious_masses)
-    direct_soft = normal_modes(model, n_modes, name=f"{model.name} direct soft")
-    nominal_model = model.with_spring_stiffness(actuator, nominal_stiffness)
-    direct_nominal = normal_modes(nominal_model, n_modes, name=f"{model.name} direct nominal")
-    plain_soft = FictitiousMassBasis.without_fictitious_masses(direct_soft)
-    plain_nominal = FictitiousMassBasis.without_fictitious_masses(direct_nominal)
-    soft = StiffnessCase(
-        soft_k,
-        fm.modal_model(name=f"{model.name} FM cleaned soft"),
-        direct_soft,
-        plain_nominal.modal_model({actuator: soft_k}, name=f"{model.name} soft without FM"),
-    )
-    nominal = StiffnessCase(
-        nominal_stiffness,
-        fm.modal_model({actuator: nominal_stiffness}, name=f"{model.name} FM cleaned nominal"),
-        direct_nominal,
-        plain_soft.modal_model({actuator: nominal_stiffness},
-                               name=f"{model.name} nominal without FM"),
-    )
-    # rigid-body modes: the zero frequencies of the free structure (the soft mechanism of
-    # the actuator is elastic, however low)
-    n_rigid = _count_rigid(direct_nominal, rigid_tol_hz)
-    return FMComparison(fm=fm, soft=soft, nominal=nominal, n_rigid=n_rigid)
+    return fm_comparison_all(model, {actuator: nominal_stiffness}, fictitious_masses, n_modes,
+                             rigid_tol_hz=rigid_tol_hz)
 
 
 def fm_comparison_all(
