@@ -19,7 +19,7 @@ def aircraft_comparisons(aircraft: Aircraft, n_modes: int | None = None) -> tupl
     every actuator's fictitious mass (Eq. 1)."""
     from aeroservo.structure.comparison import fm_comparison, fm_comparison_all
 
-    n_modes = n_modes or aircraft.gaf.n_modes
+    n_modes = aircraft.gaf.n_modes if n_modes is None else n_modes
     per: dict = {}
     for a in aircraft.actuators:
         per[a.name] = {
