@@ -452,7 +452,8 @@ class Aircraft:
         """Fictitious-mass basis of a half model: every actuator at its free-play stiffness,
         with every actuator's fictitious mass at once (Eq. 1)."""
         model = self.half(symmetry, "free_play")
-        return FictitiousMassBasis.build(model, self.gaf.n_modes if n_modes is None else n_modes,
+        n = self.gaf.n_modes if n_modes is None else n_modes
+        return FictitiousMassBasis.build(model, n,
                                          list(self.fictitious_masses(symmetry)))
 
     def plant_basis(self, symmetry: Symmetry, n_modes: int | None = None) -> ModalBasis:
@@ -465,7 +466,8 @@ class Aircraft:
                      stiffness: Stiffness | Mapping[str, Stiffness] = "free_play",
                      n_modes: int | None = None) -> ModalBasis:
         """Normal modes of a half model computed directly (no fictitious mass)."""
-        return normal_modes(self.half(symmetry, stiffness), self.gaf.n_modes if n_modes is None else n_modes)
+        n = self.gaf.n_modes if n_modes is None else n_modes
+        return normal_modes(self.half(symmetry, stiffness), n)
 
     def replace(self, **changes: object) -> Aircraft:
         """A copy with some fields changed (validated again)."""
