@@ -40,6 +40,10 @@ def trim(
         "--gap-deg", help="its free-play half-gap, deg")] = 0.5,
     no_free_play: Annotated[bool, typer.Option(
         "--no-free-play", help="connected linear actuator (ignores --gap-deg)")] = False,
+    pitch_actuator: Annotated[str | None, typer.Option(
+        "--pitch-actuator", help="an actuator (e.g. an elevator) whose command trims the "
+        "pitching moment, for a model without a kinematic trim control (the asymmetric-route "
+        "check is then not run)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
 ) -> None:
     """Steady 1-g level-flight modal trim with actuator free play (Sec. IV of the reference
@@ -62,15 +66,18 @@ def trim(
         if not no_free_play:
             free_play[act.name] = _degrees("--gap-deg", gap_deg, gap=True)
     t0 = time.perf_counter()
-    res = trim_aircraft(ac, speed, density, commands=commands, free_play=free_play)
+    res = trim_aircraft(ac, speed, density, commands=commands, free_play=free_play,
+                        pitch_actuator=pitch_actuator)
     seconds = time.perf_counter() - t0
-    asym = trim_aircraft(ac, speed, density, commands=commands, free_play=free_play,
-                         route="asymmetric")
-    n_s = res.xi.size
-    scale = float(np.abs(res.xi).max())
-    diff = {"xi_symmetric": float(np.abs(asym.xi[:n_s] - res.xi).max()) / scale,
-            "xi_antisymmetric": float(np.abs(asym.xi[n_s:]).max()) / scale,
-            "alpha": abs(asym.alpha - res.alpha) / abs(res.alpha)}
+    diff = None
+    if pitch_actuator is None:
+        asym = trim_aircraft(ac, speed, density, commands=commands, free_play=free_play,
+                             route="asymmetric")
+        n_s = res.xi.size
+        scale = float(np.abs(res.xi).max())
+        diff = {"xi_symmetric": float(np.abs(asym.xi[:n_s] - res.xi).max()) / scale,
+                "xi_antisymmetric": float(np.abs(asym.xi[n_s:]).max()) / scale,
+                "alpha": abs(asym.alpha - res.alpha) / abs(res.alpha)}
     doc = {"model": model, "seconds": seconds, **res.as_dict(),
            "asymmetric_route_difference": diff}
     if as_json:
@@ -83,6 +90,8 @@ def trim(
         ("angle of attack alpha", f"{res.alpha_deg:.6f}", "deg"),
     ]
     rows += [(name, f"{deg(v):.6f}", "deg") for name, v in res.controls.items()]
+    if pitch_actuator is not None:
+        rows.append((f"{pitch_actuator} trim command", f"{deg(res.differential):.6f}", "deg"))
     surfaces = {a.name: a.surface for a in ac.actuators}
     for a in res.actuators:
         surface = surfaces.get(a.name, a.name)
@@ -104,6 +113,7 @@ def trim(
         ("load factor lift/weight", f"{res.load_factor:.12f}", ""),
         ("pitching moment / (W c)", f"{res.pitching_moment_residual:.3g}", ""),
         ("asymmetric route, max rel. difference",
+         "not run" if diff is None else
          f"{max(diff['xi_symmetric'], diff['xi_antisymmetric']):.3g}", ""),
     ]
     table = Table(title=f"{model}: 1-g level-flight trim, {res.velocity:g} m/s ({seconds:.2f} s)")
