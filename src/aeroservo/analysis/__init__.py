@@ -5,9 +5,14 @@
 - :func:`flutter_points` -- flutter and divergence onsets, hump intervals
   (:class:`FlutterPoint`); :func:`vg_data` -- V-g / V-f data;
 - :func:`pk_analysis` with :class:`PK` -- the p-k method on tabulated Q(ik) (Hassig 1971;
-  British form), an independent check of the state-space results.
+  British form), an independent check of the state-space results;
+- :func:`structural_branches` -- the structural branches of a root locus (without the
+  aerodynamic lag roots).
+
+(:mod:`aeroservo.analysis.trim`, the modal static trim with free play, is imported on its own.)
 """
 
+from aeroservo.analysis.branches import structural_branches
 from aeroservo.analysis.flutter import (
     EigenSolver,
     FlutterPoint,
@@ -35,6 +40,7 @@ __all__ = [
     "flutter_points",
     "pk_analysis",
     "root_locus",
+    "structural_branches",
     "track_roots",
     "vg_data",
 ]

@@ -1,8 +1,8 @@
 """Compiled (numba) event loop of :func:`aeroservo.nonlinear.simulate` for modal regions.
 
-The same algorithm as the Python engine of :mod:`aeroservo.nonlinear.simulate` (exact modal
-propagation, certified switch detection, refinement on the exact solution), with changes
-that only affect speed (and rounding):
+The same algorithm as the Python engine (:mod:`aeroservo.nonlinear.python_engine`; exact modal
+propagation, certified switch detection, refinement on the exact solution, described in
+:mod:`aeroservo.nonlinear.simulate`), with changes that only affect speed (and rounding):
 
 * complex-conjugate mode pairs are folded (only the eigenvalues with Im >= 0 are carried,
   the pair's weight 2 is in the output rows), which halves the work;
@@ -19,11 +19,82 @@ that only affect speed (and rounding):
 
 Status codes returned by :func:`run`: 0 done, 1 a new region is needed (its code in
 ``istate[5]``), 2 diverged, 3 too many events (the event buffers hold max_events + 16).
+
+**Why this module is long.** It is the one module of aeroservo allowed well over ~600 lines:
+the compiled loop and every helper it calls must live in one module. The functions are
+compiled with ``cache=True``, and numba invalidates a cached function only when *its own*
+source file changes: changes to njit helpers imported from another file are not detected,
+so the cached ``run`` would keep running the old helper code (numba's documented caching
+limitation; module-level constants are frozen into the cache the same way). One file keeps
+the cache correct. The Python side (region tabulation, re-entry for new regions) is in
+:mod:`aeroservo.nonlinear.compiled_driver`.
+
+**Data layout.** :func:`run` takes six groups (named tuples, typed by numba as
+heterogeneous tuples; the loop unpacks them once at entry). Sizes: S slots (one per region
+combination, ``n_comb`` = prod of the elements' region counts, at most 729), n states,
+N = :data:`N_LEVELS` ladder levels, ne elements (ne' = max(ne, 1): the region and element
+arrays keep one row when there is no element), ny outputs, q external signal columns, nt
+output times, nseg input segments. All arrays are C-contiguous; "complex" is complex128,
+"int" int64, otherwise float64.
+
+:class:`Regions` (slot-indexed; slot r holds one region, filled by the driver when the loop
+first needs it; modes ``j < nm[r]`` are valid, conjugate pairs folded to their Im >= 0
+member with weight 2 in the rows V, c V, C_y V):
+
+=========================  ==================  =================================================
+field                      shape, type         content
+=========================  ==================  =================================================
+nm                         (S,) int            modes carried
+lam, ilam                  (S, n) complex      eigenvalues, 1/lam (0 where lam = 0)
+sm                         (S, ne', n) complex element-signal rows c V (weighted)
+cm                         (S, ny, n) complex  output rows C_y V (weighted)
+gw, gb                     (S, n, q), (S, n)   modal forcing V^-1 B_w, V^-1 b (complex)
+vf                         (S, n, n) complex   V (weighted columns): x = Re(vf z)
+vt_re, vt_im               (S, n, n)           vf transposed (mode, state), real/imag parts
+wt_re, wt_im               (S, n, n)           V^-1 transposed (state, mode), real/imag parts
+dy, ey                     (S, ny, q), (S, ny) output feedthrough and constant
+kk, u0                     (S, ne')            element slopes and offsets: u_e = kk s_e + u0
+h0, sig                    (S,)                base step of the ladder, largest growth rate
+el, p1, p2                 (S, N, n) complex   ladder terms e^(lam h), h phi1, h^2 phi2 for
+                                               h = h0 2^(level - BASE_LEVEL)
+gr                         (S, N, n)           growth bounds max(1, abs(e^(lam h)))
+es, p1s, p2s               (S, n) complex      the same terms for the uniform output step dt
+vmax                       (S, n)              max_i abs(vf[i, j]) (divergence bound)
+asm, alam                  (S, ne', n), (S, n) abs(sm), abs(lam)
+soa                        (S, SOA_ROWS +      es, p1s, p2s then the rows of cm and sm, as
+                           2 (ny + ne), n)     (real, imag) row pairs (:data:`SOA_ROWS`)
+=========================  ==================  =================================================
+
+:class:`Elements`: ``d_s`` (ne', q) feedthrough of the external signals into the element
+signals s = c x + d_s w; ``bps`` (ne', width) each element's region bounds -inf, its
+breakpoints, +inf (padded with +inf); ``nreg`` (ne,) int regions per element; ``stride``
+(ne',) int mixed-radix weights: the code of a region combination is sum(reg_idx * stride);
+``slot_of_code`` (n_comb,) int slot of each code (-1: not met yet; the driver fills it between
+calls); ``bp_scale`` (ne',) largest breakpoint magnitude (switch tolerance scale).
+
+:class:`Signals`: ``seg_t`` (nseg + 1,) segment ends (the output span cut at every input
+breakpoint); ``seg_w0``, ``seg_w1`` (nseg, q) inputs w = w0 + w1 (t - seg_t[i]) on segment
+i; ``tt`` (nt,) output times; ``uniform_dt`` their uniform step (0.0: not uniform).
+
+:class:`Outputs` (written): ``y`` (nt, ny) outputs, ``f`` (nt, ne) element forces, ``r``
+(nt, ne) int regions, ``x`` (nt, n) states (or (1, n), unused, when ``want_x`` is False);
+``ev_t``, ``ev_e``, ``ev_from``, ``ev_to`` (max_events + 16,) the switches (time, element,
+from region, to region; float, int, int, int).
+
+:class:`State` (read at entry, written back at every return, so that the loop resumes where
+it stopped): ``istate`` (:data:`N_ISTATE`,) int, indexed by the ``I_*`` slots (segment, next
+output sample, events, element just switched, needed region code, ladder level, steps,
+evaluations); ``fstate`` (1,) the time t_c; ``x`` (n,) the state at t_c; ``reg_idx`` (ne,)
+int every element's region.
+
+:class:`Options`: ``max_events`` int, ``max_state`` (the divergence bound on abs(x)) and
+``rtol_s`` (the relative switch tolerance).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -40,6 +111,95 @@ MAX_DEPTH = 60
 DONE, NEED_REGION, DIVERGED, MAX_EVENTS = 0, 1, 2, 3
 
 _C0 = 1.0 / 8.0
+
+
+# ---- argument groups of :func:`run` (fields: see the module docstring)
+
+
+class Regions(NamedTuple):
+    """Slot-indexed data of the modal regions met so far."""
+
+    nm: np.ndarray
+    lam: np.ndarray
+    ilam: np.ndarray
+    sm: np.ndarray
+    cm: np.ndarray
+    gw: np.ndarray
+    gb: np.ndarray
+    vf: np.ndarray
+    vt_re: np.ndarray
+    vt_im: np.ndarray
+    wt_re: np.ndarray
+    wt_im: np.ndarray
+    dy: np.ndarray
+    ey: np.ndarray
+    kk: np.ndarray
+    u0: np.ndarray
+    h0: np.ndarray
+    sig: np.ndarray
+    el: np.ndarray
+    p1: np.ndarray
+    p2: np.ndarray
+    gr: np.ndarray
+    es: np.ndarray
+    p1s: np.ndarray
+    p2s: np.ndarray
+    vmax: np.ndarray
+    asm: np.ndarray
+    alam: np.ndarray
+    soa: np.ndarray
+
+
+class Elements(NamedTuple):
+    """The elements' signal feedthrough, region bounds and region-combination codes."""
+
+    d_s: np.ndarray
+    bps: np.ndarray
+    nreg: np.ndarray
+    stride: np.ndarray
+    slot_of_code: np.ndarray
+    bp_scale: np.ndarray
+
+
+class Signals(NamedTuple):
+    """Input segments (piecewise-linear external signals) and the output times."""
+
+    seg_t: np.ndarray
+    seg_w0: np.ndarray
+    seg_w1: np.ndarray
+    tt: np.ndarray
+    uniform_dt: float
+
+
+class Outputs(NamedTuple):
+    """Output buffers: samples and switching events."""
+
+    y: np.ndarray
+    f: np.ndarray
+    r: np.ndarray
+    x: np.ndarray
+    want_x: bool
+    ev_t: np.ndarray
+    ev_e: np.ndarray
+    ev_from: np.ndarray
+    ev_to: np.ndarray
+
+
+class State(NamedTuple):
+    """The loop state, carried across re-entries."""
+
+    istate: np.ndarray
+    fstate: np.ndarray
+    x: np.ndarray
+    reg_idx: np.ndarray
+
+
+class Options(NamedTuple):
+    """Stopping criteria and the switch tolerance."""
+
+    max_events: int
+    max_state: float
+    rtol_s: float
 
 
 _INV_FACT = np.array([1.0 / math.factorial(k) for k in range(20)])
@@ -551,25 +711,73 @@ def _to_z(wt_re, wt_im, x, nm, z, zr, zi):
 
 
 @njit(cache=True)
-def run(
+def run(regions, elements, signals, outputs, state, options):
+    """The event loop from the state in ``state`` until the end, a divergence, too many
+    events or a region combination without a slot (status codes in the module docstring);
+    the argument groups are described there."""
     # regions (slot-indexed)
-    nm_r, lam_r, sm_r, cm_r, gw_r, gb_r, vf_r, vt_re, vt_im, wt_re, wt_im, dy_r, ey_r, kk_r,
-    u0_r, h0_r, sig_r,
-    el_r, p1_r, p2_r, gr_r, es_r, p1s_r, p2s_r, vmax_r, asm_r, alam_r, soa, ilam_r,
+    nm_r = regions.nm
+    lam_r = regions.lam
+    ilam_r = regions.ilam
+    sm_r = regions.sm
+    cm_r = regions.cm
+    gw_r = regions.gw
+    gb_r = regions.gb
+    vf_r = regions.vf
+    vt_re = regions.vt_re
+    vt_im = regions.vt_im
+    wt_re = regions.wt_re
+    wt_im = regions.wt_im
+    dy_r = regions.dy
+    ey_r = regions.ey
+    kk_r = regions.kk
+    u0_r = regions.u0
+    h0_r = regions.h0
+    sig_r = regions.sig
+    el_r = regions.el
+    p1_r = regions.p1
+    p2_r = regions.p2
+    gr_r = regions.gr
+    es_r = regions.es
+    p1s_r = regions.p1s
+    p2s_r = regions.p2s
+    vmax_r = regions.vmax
+    asm_r = regions.asm
+    alam_r = regions.alam
+    soa = regions.soa
     # elements
-    d_s, bps, nreg, stride, slot_of_code, bp_scale,
-    # signals
-    seg_t, seg_w0, seg_w1,
-    # output times
-    tt, uniform_dt,
+    d_s = elements.d_s
+    bps = elements.bps
+    nreg = elements.nreg
+    stride = elements.stride
+    slot_of_code = elements.slot_of_code
+    bp_scale = elements.bp_scale
+    # input segments and output times
+    seg_t = signals.seg_t
+    seg_w0 = signals.seg_w0
+    seg_w1 = signals.seg_w1
+    tt = signals.tt
+    uniform_dt = signals.uniform_dt
     # outputs
-    y_out, f_out, r_out, x_out, want_x,
-    ev_t, ev_e, ev_from, ev_to,
-    # state
-    istate, fstate, x, reg_idx,
+    y_out = outputs.y
+    f_out = outputs.f
+    r_out = outputs.r
+    x_out = outputs.x
+    want_x = outputs.want_x
+    ev_t = outputs.ev_t
+    ev_e = outputs.ev_e
+    ev_from = outputs.ev_from
+    ev_to = outputs.ev_to
+    # loop state (read at entry, written back at every return)
+    istate = state.istate
+    fstate = state.fstate
+    x = state.x
+    reg_idx = state.reg_idx
     # options
-    max_events, max_state, rtol_s,
-):
+    max_events = options.max_events
+    max_state = options.max_state
+    rtol_s = options.rtol_s
+
     n = x.shape[0]
     nmax = lam_r.shape[1]
     ne = reg_idx.shape[0]

@@ -1,0 +1,93 @@
+"""Result types of :func:`aeroservo.nonlinear.simulate`: the switching events, the work
+statistics and the time history."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from aeroservo.errors import ModelError
+
+__all__ = ["Event", "SimulationResult", "SimulationStats"]
+
+
+class Event(NamedTuple):
+    """One switch: ``element`` (index into ``elements``) went from region ``from_region`` to
+    ``to_region`` at ``time`` (s). (A named tuple: a long LCO run has tens of thousands of
+    switches, and these build ten times faster than frozen dataclasses.)"""
+
+    time: float
+    element: int
+    from_region: int
+    to_region: int
+
+
+@dataclass(frozen=True)
+class SimulationStats:
+    """Work done by :func:`~aeroservo.nonlinear.simulate`.
+
+    Attributes
+    ----------
+    steps : propagation steps (intervals between switches, input breakpoints and the
+        detection windows).
+    events : switches.
+    eigendecompositions : distinct region matrices diagonalized (regions that differ only in
+        their constant forcing, such as a free play's two contact sides, share one).
+    dense_regions : regions propagated with the dense matrix exponential (ill-conditioned
+        eigenvectors).
+    evaluations : point evaluations of the exact solution in switch refinement.
+    """
+
+    steps: int
+    events: int
+    eigendecompositions: int
+    dense_regions: int
+    evaluations: int
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Time history of :func:`~aeroservo.nonlinear.simulate`.
+
+    Attributes
+    ----------
+    t : output times reached (s); all the requested times when ``status == "ok"``.
+    y : outputs, ``len(t) x len(output_names)``; ``result["name"]`` is one column.
+    output_names : names of the columns of ``y``.
+    x : states ``len(t) x n`` (None unless ``return_states=True``).
+    state_names : names of the states.
+    forces : element forces u_e = f_e(s_e), ``len(t) x len(elements)``.
+    regions : region of each element at each output time (at a switch instant: the region
+        before the switch).
+    events : the switches, in time order.
+    stats : :class:`SimulationStats`.
+    status : ``"ok"``, ``"diverged"`` (|x| exceeded ``max_state``) or ``"max_events"``.
+    status_time : time of the divergence or of the last event allowed (None when ok).
+    elements : the elements simulated.
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    output_names: tuple[str, ...]
+    x: np.ndarray | None
+    state_names: tuple[str, ...]
+    forces: np.ndarray
+    regions: np.ndarray
+    events: tuple[Event, ...]
+    stats: SimulationStats
+    status: str
+    status_time: float | None
+    elements: tuple[Any, ...]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.y[:, self.output_names.index(name)]
+        except ValueError:
+            raise ModelError(f"simulation result: no output named {name!r} "
+                             f"(known: {list(self.output_names)})") from None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
