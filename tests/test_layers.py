@@ -66,8 +66,6 @@ SAME_LEVEL_ORDER: frozenset[tuple[str, str]] = frozenset()
 KNOWN_VIOLATIONS: frozenset[str] = frozenset({
     # atomic writes are a base utility: move aeroservo.io.atomic down (e.g. aeroservo._atomic)
     "aeroservo.aero.cache -> aeroservo.io.atomic",
-    # a plant builder reading the example UAV's aerodynamics
-    "aeroservo.ase.control_mode -> aeroservo.models.uav_aero",
 })
 
 #: import cycles (sorted module lists, joined by " <-> ") of code still being rewritten
