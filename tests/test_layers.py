@@ -64,20 +64,12 @@ SAME_LEVEL_ORDER: frozenset[tuple[str, str]] = frozenset()
 
 #: "module -> imported module" of layer violations in code other engineers are rewriting
 KNOWN_VIOLATIONS: frozenset[str] = frozenset({
-    # atomic writes are a base utility: move aeroservo.io.atomic down (e.g. aeroservo._atomic)
-    "aeroservo.aero.cache -> aeroservo.io.atomic",
 })
 
 #: import cycles (sorted module lists, joined by " <-> ") of code still being rewritten
 KNOWN_CYCLES: frozenset[str] = frozenset({
     # dlm imports dlm_kernel, dlm_kernel imports dlm._neg_inverse (lazily)
     "aeroservo.aero.dlm <-> aeroservo.aero.dlm_kernel",
-    # html imports demo.summary_lines, demo imports html.render_report (both lazily)
-    "aeroservo.report.demo <-> aeroservo.report.html",
-    # the registry: core imports cases (to register the built-in ones), the cases import core
-    " <-> ".join(f"aeroservo.validation.{m}" for m in (
-        "aero_case", "aero_dlm", "cases", "conner_case", "core", "flutter_cases", "rfa_case",
-        "uav_case")),
 })
 
 

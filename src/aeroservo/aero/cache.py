@@ -23,7 +23,8 @@ __all__ = ["AICCache", "default_cache", "hash_arrays"]
 log = logging.getLogger(__name__)
 
 #: bump when the meaning of cached data changes
-CACHE_VERSION = "aic-2"  # aic-2: computed with one BLAS thread (bit-reproducible)
+CACHE_VERSION = "aic-3"  # aic-2: one BLAS thread (bit-reproducible); aic-3: the key names
+# the DLM implementation and its version (aeroservo.aero.dlm_kernel.implementation_tag)
 
 
 def hash_arrays(*items: object) -> str:
@@ -64,7 +65,7 @@ class AICCache:
     def save(self, key: str, **arrays: np.ndarray) -> None:
         # the project's one atomic-write helper (a dependency-free module that every layer
         # may use): the temporary file is removed on any error or interrupt
-        from aeroservo.io.atomic import atomic_path
+        from aeroservo._atomic import atomic_path
 
         d = Path(self.directory)
         try:

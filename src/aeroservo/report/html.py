@@ -215,8 +215,8 @@ def _files(res) -> str:
 
 
 def render_report(res) -> str:
-    """The report of a :class:`~aeroservo.report.demo.DemoResult` as one HTML page."""
-    from aeroservo.report.demo import summary_lines
+    """The report of a :class:`~aeroservo.report.result.DemoResult` as one HTML page."""
+    from aeroservo.report.result import summary_lines
 
     bodies = {
         "summary": "<pre>" + _e("\n".join(summary_lines(res))) + "</pre>",

@@ -1,14 +1,13 @@
-"""The validation framework: results, the registry of cases, running them."""
+"""The validation framework: results and the registry of cases (:mod:`aeroservo.validation.
+cases` registers the built-in ones and runs them)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 
-from aeroservo.errors import ModelError
-
-__all__ = ["CASES", "ValidationResult", "register", "run_cases"]
+__all__ = ["CASES", "ValidationResult", "register", "upper_bound"]
 
 
 @dataclass(frozen=True)
@@ -69,15 +68,3 @@ def register(name: str, description: str):
         return fn
 
     return deco
-
-
-def run_cases(names: Sequence[str] | None = None) -> Iterable[ValidationResult]:
-    """Run the named cases (all if none), yielding their results."""
-    from aeroservo.validation import cases  # noqa: F401  (registers the built-in cases)
-
-    selected = list(names) if names else list(CASES)
-    unknown = [n for n in selected if n not in CASES]
-    if unknown:
-        raise ModelError(f"unknown validation case(s) {unknown} (known: {sorted(CASES)})")
-    for name in selected:
-        yield from CASES[name][0]()
