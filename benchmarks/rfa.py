@@ -12,8 +12,8 @@ import json
 import time
 
 from aeroservo._blas import single_thread_blas
+from aeroservo.ase.aircraft_plants import aircraft_gafs, fit_rfa
 from aeroservo.models import build_uav
-from aeroservo.models.uav_aero import fit_rfa, uav_gafs
 from aeroservo.rfa import MinimumState, Roger
 
 
@@ -21,7 +21,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    gafs = uav_gafs(build_uav())
+    gafs = aircraft_gafs(build_uav())
     cases = []
     with single_thread_blas():
         for sym, g in gafs.items():

@@ -16,8 +16,8 @@ import numpy as np
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.analysis.flutter import track_roots
+from aeroservo.ase.aircraft_plants import aircraft_plants
 from aeroservo.models import build_uav
-from aeroservo.studies.flutter import uav_plants
 
 
 def main() -> None:
@@ -29,7 +29,7 @@ def main() -> None:
     from aeroservo.errors import ExtrapolationWarning
 
     warnings.simplefilter("ignore", ExtrapolationWarning)  # low speeds extrapolate high modes
-    plants = uav_plants(build_uav(), rfa="minimum_state")
+    plants = aircraft_plants(build_uav(), rfa="minimum_state")
     speeds = np.linspace(5.0, 60.0, 200)
     mats = {float(v): plants.asymmetric(float(v), "connected").A for v in speeds}
     with single_thread_blas():

@@ -81,29 +81,31 @@ def conner_case(duration: float) -> dict:
 
 
 def uav_case(duration: float) -> dict:
+    from aeroservo.ase.aircraft_plants import aircraft_plants
     from aeroservo.models import build_uav
-    from aeroservo.studies.flutter import uav_plants
 
     uav = build_uav()
-    plant = uav_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
-    k = uav.params.k_nominal
+    plant = aircraft_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
+    k = uav.actuator("aileron").k_nominal
     gap = np.deg2rad(0.5)
-    els = [FreePlay("delta_a_right", "M_right", k, gap),
-           FreePlay("delta_a_left", "M_left", k, gap)]
-    x0 = plant.B[:, plant.input_index("M_right")] * 0.02  # impulse 0.02 N m s
+    els = [FreePlay("delta_a_aileron_right", "M_aileron_right", k, gap),
+           FreePlay("delta_a_aileron_left", "M_aileron_left", k, gap)]
+    x0 = plant.B[:, plant.input_index("M_aileron_right")] * 0.02  # impulse 0.02 N m s
     return _case("uav_asymmetric", plant, x0, els,
-                 ["delta_a_right", "delta_a_left", "roll_rate"], duration)
+                 ["delta_a_aileron_right", "delta_a_aileron_left", "roll_rate"], duration)
 
 
 def roll_maneuver_case(duration: float) -> dict:
+    from aeroservo.ase.aircraft_plants import aircraft_plants
     from aeroservo.models import build_uav
-    from aeroservo.studies.flutter import uav_plants
-    from aeroservo.studies.scenarios import scenario_setup, uav_study
+    from aeroservo.studies.scenarios import maneuver_study, scenario_setup
 
-    study = uav_study(uav_plants(build_uav(), rfa="minimum_state"))
-    system, elements, inputs, _, _ = scenario_setup("roll-maneuver", study, duration)
-    return _case("uav_roll_maneuver", system, np.zeros(system.n_states), elements,
-                 ["delta_s_right", "delta_s_left", "roll_rate"], duration, inputs=inputs)
+    study = maneuver_study(aircraft_plants(build_uav(), rfa="minimum_state"))
+    s = scenario_setup("roll-maneuver", study, duration)
+    keys = [study.key(side) for side in ("right", "left")]
+    return _case("uav_roll_maneuver", s.system, np.zeros(s.system.n_states), s.elements,
+                 [*(f"delta_s_{k}" for k in keys), study.roll_rate], duration,
+                 inputs=s.inputs)
 
 
 def main() -> None:

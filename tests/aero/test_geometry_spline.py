@@ -184,8 +184,10 @@ def test_uav_mesh_meets_the_doublet_lattice_box_rule(uav):
     """Every UAV box chord is at most 0.08 V / f_max at 40 m/s and 60 Hz (the top of the GAFs'
     k range), the aileron hinge is a box edge, and the spanwise strips keep the box aspect
     ratio below 3."""
+    from aeroservo.models.uav import UAVParameters
     from aeroservo.models.uav_aero import uav_aero_model
 
+    params = UAVParameters()  # what build_uav() builds the session's UAV from
     dx_max = 0.08 * 40.0 / 60.0
     for panel in uav.aero.panels:
         corners = panel.box_corners()
@@ -193,10 +195,12 @@ def test_uav_mesh_meets_the_doublet_lattice_box_rule(uav):
         spans = np.hypot(*(corners[:, 3, 1:] - corners[:, 0, 1:]).T)
         assert chords.max() <= dx_max, panel.name
         assert (spans / chords).max() < 3.0, panel.name
-    hinge = 1.0 - uav.params.aileron_chord_fraction
+    hinge = 1.0 - params.aileron_chord_fraction
+    aileron = next(c for c in uav.aero.controls if c.name == uav.actuator("aileron").surface)
+    assert aileron.chord_start == hinge
     outboard = next(p for p in uav.aero.panels if p.name == "wing outboard")
     assert min(abs(f - hinge) for f in outboard.chord_divisions) < 1e-12
     with pytest.raises(ModelError, match="inside a box"):
-        uav_aero_model(uav.params, {"wing": 10})
+        uav_aero_model(params, {"wing": 10})
     with pytest.raises(ModelError, match="unknown surface"):
-        uav_aero_model(uav.params, {"canard": 4})
+        uav_aero_model(params, {"canard": 4})

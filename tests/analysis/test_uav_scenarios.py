@@ -8,23 +8,29 @@ import numpy as np
 import pytest
 
 from aeroservo.errors import ModelError
+from aeroservo.nonlinear import FreePlay
 from aeroservo.studies.scenarios import (
     SCENARIOS,
-    _freeplays,
+    freeplays,
+    maneuver_study,
     run_scenario,
-    uav_study,
     zone_commands,
 )
-from aeroservo.nonlinear import FreePlay
 
 pytestmark = pytest.mark.slow
+
+#: the UAV's roll actuator and its signal keys (``delta_s_aileron_right``, ...)
+ACT = "aileron"
+RIGHT, LEFT = f"{ACT}_right", f"{ACT}_left"
 
 
 @pytest.fixture(scope="module")
 def study(uav):
-    from aeroservo.studies.flutter import uav_plants
+    from aeroservo.ase.aircraft_plants import aircraft_plants
 
-    return uav_study(uav_plants(uav, rfa="minimum_state"))
+    s = maneuver_study(aircraft_plants(uav, rfa="minimum_state"))
+    assert s.actuator == ACT and (s.key("right"), s.key("left")) == (RIGHT, LEFT)
+    return s
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +42,10 @@ def test_trim_and_free_play_shift_are_consistent(study):
     """Eq. 11 about the trim: zero force at the trim point, the aileron loaded on the side
     its trim region says."""
     a = study.trim.actuators[0]
+    assert a.name == ACT  # the symmetric trim: one actuator for both sides
     assert a.region in ("above", "below")
-    fp = FreePlay.trimmed("delta_s_right", "M_right", study.k_theta, study.gap, a.delta_s)
+    fp = FreePlay.trimmed(f"delta_s_{RIGHT}", f"M_{RIGHT}", study.k_theta, study.gap,
+                          a.delta_s)
     assert fp.force(0.0) == pytest.approx(0.0, abs=1e-12)
     assert abs(a.delta_s) > study.gap and math.copysign(1, a.delta_s) == (
         1 if a.region == "above" else -1)
@@ -58,7 +66,7 @@ def test_roll_step_linear_tracks_within_5_percent_with_margins(runs, study):
 def test_lco_on_the_aileron_in_its_zone_other_one_at_most_a_third(runs, study, name):
     r = runs[name]
     lco = {e["output"]: e for e in r.lco}
-    right, left = lco["delta_s_right"], lco["delta_s_left"]
+    right, left = lco[f"delta_s_{RIGHT}"], lco[f"delta_s_{LEFT}"]
     # the right aileron oscillates over its zone (amplitude beyond the half-gap) ...
     assert right["amplitude_deg"] > math.degrees(study.gap)
     assert right["amplitude_deg"] < 3 * math.degrees(study.gap)
@@ -75,7 +83,7 @@ def test_lco_on_the_aileron_in_its_zone_other_one_at_most_a_third(runs, study, n
 def test_roll_maneuver_lco_in_slow_passes_not_in_the_fast_one(runs):
     r = runs["roll-maneuver"]
     by = {(p["output"], p["pass"]): p["amplitude_deg"] for p in r.passes}
-    for side in ("right", "left"):
+    for side in (RIGHT, LEFT):
         slow, fast = by[(f"delta_s_{side}", "slow")], by[(f"delta_s_{side}", "fast")]
         assert slow > 0.5  # deg: a developed LCO, beyond the half-gap
         assert fast <= slow / 4
@@ -86,11 +94,11 @@ def test_oscillation_centres_follow_the_command(runs):
     """Fig. 8: the right aileron's slow-pass LCO is centred in its zone, between the loaded
     positions before and after."""
     r = runs["roll-maneuver"]
-    eps = [e for e in r.lco if e["output"] == "delta_s_right" and e["amplitude_deg"] > 0.5]
+    eps = [e for e in r.lco if e["output"] == f"delta_s_{RIGHT}" and e["amplitude_deg"] > 0.5]
     assert eps
     res = r.result
-    before = np.degrees(res["delta_s_right"][np.searchsorted(res.t, 10.0)])
-    after = np.degrees(res["delta_s_right"][np.searchsorted(res.t, 40.0)])
+    before = np.degrees(res[f"delta_s_{RIGHT}"][np.searchsorted(res.t, 10.0)])
+    after = np.degrees(res[f"delta_s_{RIGHT}"][np.searchsorted(res.t, 40.0)])
     for e in eps:
         assert min(before, after) < e["centre_deg"] < max(before, after)
 
@@ -129,19 +137,21 @@ def test_lco_speed_sweep_gives_lco_beyond_the_half_gap(study):
 @pytest.fixture(scope="module")
 def unequal_study(study):
     """Right half-gap 0.5 deg, left 0.3 deg (asymmetric trim, differential command)."""
-    return uav_study(study.plants, gap_deg=(0.5, 0.3))
+    return maneuver_study(study.plants, gap_deg=(0.5, 0.3))
 
 
 def test_unequal_gaps_study_trims_each_side_with_its_own_gap(unequal_study):
     s = unequal_study
     assert s.gaps == pytest.approx((math.radians(0.5), math.radians(0.3)))
     assert s.trim.differential is not None and abs(s.trim.differential) > math.radians(0.01)
-    right, left = (s.trim.actuator(side) for side in ("right", "left"))
+    assert [a.name for a in s.trim.actuators] == [RIGHT, LEFT]  # the asymmetric trim's sides
+    right, left = (s.trim.actuator(s.key(side)) for side in ("right", "left"))
     assert right.gap == pytest.approx(s.gap_of("right"))
     assert left.gap == pytest.approx(s.gap_of("left"))
     assert right.command - left.command == pytest.approx(2 * s.trim.differential)
-    for el, side in zip(_freeplays(s), ("right", "left"), strict=True):
-        a = s.trim.actuator(side)
+    for el, side in zip(freeplays(s), ("right", "left"), strict=True):
+        a = s.trim.actuator(s.key(side))
+        assert (el.output, el.input) == (f"delta_s_{s.key(side)}", f"M_{s.key(side)}")
         assert el.gap == pytest.approx(s.gap_of(side))
         assert el.force(0.0) == pytest.approx(0.0, abs=1e-12)  # Eq. 11: zero at the trim
         assert abs(a.delta_s) > s.gap_of(side)
@@ -157,14 +167,15 @@ def test_unequal_gaps_scenario_starts_at_rest(unequal_study):
     res = r.result
     assert res.status == "ok"
     np.testing.assert_allclose(res.forces[0], 0.0, atol=1e-12)
-    for side in ("right", "left"):
+    for side in (RIGHT, LEFT):
         assert np.abs(res[f"delta_s_{side}"]).max() < 1e-12
     assert np.abs(res["roll_rate"]).max() < 1e-12
     doc = r.as_dict()
     assert doc["gap_deg"] == pytest.approx([0.5, 0.3])
     assert doc["differential_command_deg"] == pytest.approx(
         math.degrees(unequal_study.trim.differential))
-    assert doc["trim"]["left"]["gap_deg"] == pytest.approx(0.3)
+    assert doc["actuator"] == ACT
+    assert doc["trim"][LEFT]["gap_deg"] == pytest.approx(0.3)
 
 
 def test_unequal_gaps_open_loop_step_uses_the_right_zone(unequal_study):
@@ -185,8 +196,8 @@ def _linear_open_loop(study):
 
 def test_per_side_gap_validation(study):
     with pytest.raises(ModelError, match="left"):
-        uav_study(study.plants, gap_deg=(0.5, -0.1))
+        maneuver_study(study.plants, gap_deg=(0.5, -0.1))
     with pytest.raises(ModelError, match="both"):
-        uav_study(study.plants, gap_deg=(0.0, 0.0))
+        maneuver_study(study.plants, gap_deg=(0.0, 0.0))
     with pytest.raises(ModelError, match="pair"):
-        uav_study(study.plants, gap_deg=(0.5, 0.3, 0.1))
+        maneuver_study(study.plants, gap_deg=(0.5, 0.3, 0.1))

@@ -9,7 +9,6 @@ from aeroservo.aero.cache import AICCache
 from aeroservo.aero.gaf import generalized_aero_forces
 from aeroservo.ase import aeroelastic_plant
 from aeroservo.ase.control_mode import (
-    compare_control_mode_direct_force,
     control_mode_shape,
     frequency_response,
     modal_inertia_coupling,
@@ -18,9 +17,18 @@ from aeroservo.errors import ModelError
 from aeroservo.rfa import RFA, Roger
 from aeroservo.structure.assembly import assemble
 from aeroservo.structure.modes import ModalBasis
+from aeroservo.studies.control_mode import compare_control_mode_direct_force
 
 K = (0.0, 0.1, 0.3, 0.6, 1.0, 2.0)
 STIFFNESS = (30.0, 3.0e3, 3.0e5)
+#: the UAV's actuator spring
+ACT = "aileron_actuator"
+
+
+def _aileron_nodes(uav) -> tuple[int, ...]:
+    """The aileron's hinge-line nodes: those of the spline of the aileron surface."""
+    surface = uav.actuator("aileron").surface
+    return next(sp for sp in uav.splines if sp.control == surface).nodes
 
 
 @pytest.fixture(scope="module")
@@ -37,15 +45,16 @@ def comparison(uav, aic_cache):
 
 def test_control_mode_shape_is_a_rigid_rotation_about_the_hinge(uav):
     model = uav.half("antisymmetric", "soft")
+    aileron_nodes = _aileron_nodes(uav)
     h0 = np.array([0.45, 2.0, 0.0])
     axis = np.array([0.3, 1.0, 0.2])
-    phi = control_mode_shape(model, uav.aileron_nodes, h0, 2.0 * axis)
+    phi = control_mode_shape(model, aileron_nodes, h0, 2.0 * axis)
     a = axis / np.linalg.norm(axis)
     xyz = model.coordinates
     for node in model.nodes:
         i = model.node_index(node.id)
         u, th = phi[6 * i : 6 * i + 3], phi[6 * i + 3 : 6 * i + 6]
-        if node.id in uav.aileron_nodes:
+        if node.id in aileron_nodes:
             np.testing.assert_allclose(th, a, atol=1e-15)
             np.testing.assert_allclose(u, np.cross(a, xyz[i] - h0), atol=1e-15)
             # a point on the hinge line does not move
@@ -54,26 +63,29 @@ def test_control_mode_shape_is_a_rigid_rotation_about_the_hinge(uav):
             assert not np.any(phi[6 * i : 6 * i + 6])
     # the UAV aileron nodes lie on the hinge line (y axis): pure ry = 1
     grid_h0, grid_axis = uav.aero.grid().hinges["aileron"]
-    phi = control_mode_shape(model, uav.aileron_nodes, grid_h0, grid_axis)
-    for nid in uav.aileron_nodes:
+    phi = control_mode_shape(model, aileron_nodes, grid_h0, grid_axis)
+    for nid in aileron_nodes:
         i = model.node_index(nid)
         np.testing.assert_allclose(phi[6 * i : 6 * i + 6], [0, 0, 0, 0, 1, 0], atol=1e-15)
     with pytest.raises(ModelError):
-        control_mode_shape(model, uav.aileron_nodes, h0, (0.0, 0.0, 0.0))
+        control_mode_shape(model, aileron_nodes, h0, (0.0, 0.0, 0.0))
 
 
 def test_modal_inertia_coupling_is_the_mass_product(uav):
+    from aeroservo.models.uav import UAVParameters
+
+    params = UAVParameters()  # what build_uav() builds the session's UAV from
     model = uav.half("antisymmetric", "soft")
-    basis = uav.fm_basis("antisymmetric").modal_model({uav.actuator: 1e9})
+    basis = uav.fm_basis("antisymmetric").modal_model({ACT: 1e9})
     h0, axis = uav.aero.grid().hinges["aileron"]
-    phi = control_mode_shape(model, uav.aileron_nodes, h0, axis)
+    phi = control_mode_shape(model, _aileron_nodes(uav), h0, axis)
     m_hc = modal_inertia_coupling(model, basis, phi)
     mgg = assemble(model)[1].toarray()
     np.testing.assert_allclose(m_hc, basis.shapes.T @ mgg @ phi, rtol=1e-12, atol=1e-15)
     # the control mode's own generalized mass is the aileron's hinge inertia (half model:
     # the right aileron), 0.0075 kg m^2/m over 1 m of span
-    np.testing.assert_allclose(phi @ mgg @ phi, uav.params.aileron_hinge_inertia
-                               * (uav.params.semispan - uav.params.aileron_start), rtol=1e-6)
+    np.testing.assert_allclose(phi @ mgg @ phi, params.aileron_hinge_inertia
+                               * (params.semispan - params.aileron_start), rtol=1e-6)
 
 
 def test_control_column_is_the_gaf_of_the_control_mode_shape(uav, aic_cache):
@@ -81,9 +93,9 @@ def test_control_column_is_the_gaf_of_the_control_mode_shape(uav, aic_cache):
     through the aileron spline: the two sign conventions (trailing edge down) agree."""
     sym = "antisymmetric"
     model = uav.half(sym, "soft")
-    basis = uav.fm_basis(sym).modal_model({uav.actuator: 1e9})
+    basis = uav.fm_basis(sym).modal_model({ACT: 1e9})
     h0, axis = uav.aero.grid().hinges["aileron"]
-    phi = control_mode_shape(model, uav.aileron_nodes, h0, axis)
+    phi = control_mode_shape(model, _aileron_nodes(uav), h0, axis)
     as_mode = ModalBasis(np.array([1.0]), phi[:, None], np.eye(1), np.eye(1), basis.node_ids)
     g_mode = generalized_aero_forces(uav.aero, uav.splines, model, as_mode, sym, mach=0.0, k=K,
                                      cache=aic_cache)

@@ -5,10 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroservo.ase import NodeOutput, aeroelastic_plant, asymmetric_plant
+from aeroservo.ase import ActuatorPort, NodeOutput, aeroelastic_plant, asymmetric_plant
 from aeroservo.errors import ModelError
 
+#: the UAV's actuator: spring "aileron_actuator", signals M_aileron / delta_a_aileron
 ACT = "aileron_actuator"
+NAME = "aileron"
 
 
 def _sorted(ev: np.ndarray) -> np.ndarray:
@@ -18,8 +20,12 @@ def _sorted(ev: np.ndarray) -> np.ndarray:
 def _plant(uav_test_rfas, sym, **kw):
     basis, rfa, g = uav_test_rfas[sym]
     cols = tuple(c.removeprefix("control ") for c in g.cols[g.n_modes:])
-    return aeroelastic_plant(basis, rfa, actuators=[ACT], control_inputs=cols,
-                             hinge_moment_names=("aileron",), **kw)
+    return aeroelastic_plant(basis, rfa, actuators=[ACT], actuator_labels=[NAME],
+                             control_inputs=cols, hinge_moment_names=("aileron",), **kw)
+
+
+def _k_nominal(uav) -> float:
+    return uav.actuator(NAME).k_nominal
 
 
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
@@ -37,9 +43,10 @@ def test_vanishing_air_gives_the_structural_modes_and_the_connected_actuator(
     elastic = lambda f: np.sort(f[f > 0.1 / (2 * np.pi)])  # noqa: E731
     np.testing.assert_allclose(oscillatory_hz(p.eigenvalues()), elastic(basis.frequencies),
                                rtol=1e-7)
-    k = uav.params.k_nominal - basis.spring(ACT).stiffness
-    closed = p.feedback({(f"M_{ACT}", f"delta_{ACT}"): -k})
-    nominal = uav.fm_basis(sym).modal_model({ACT: uav.params.k_nominal}).frequencies
+    assert basis.spring(ACT).stiffness == uav.actuator(NAME).k_free_play
+    k = _k_nominal(uav) - basis.spring(ACT).stiffness
+    closed = p.feedback({(f"M_{NAME}", f"delta_a_{NAME}"): -k})
+    nominal = uav.fm_basis(sym).modal_model({ACT: _k_nominal(uav)}).frequencies
     np.testing.assert_allclose(oscillatory_hz(closed.eigenvalues()), elastic(nominal),
                                rtol=1e-7)
 
@@ -50,8 +57,11 @@ def test_asymmetric_eigenvalues_are_the_union_of_the_halves(uav, uav_test_rfas):
     anti = _plant(uav_test_rfas, "antisymmetric", **kw)
     bs, rs, _ = uav_test_rfas["symmetric"]
     ba, ra, _ = uav_test_rfas["antisymmetric"]
-    asym = asymmetric_plant((bs, rs), (ba, ra), actuator=ACT, control_inputs=("stabilizer",),
-                            hinge_moment_names=(("aileron",), ("aileron",)), **kw)
+    asym = asymmetric_plant(sym, anti, actuators=[ActuatorPort(NAME, hinge_moment="aileron")],
+                            plane_nodes=uav.plane_nodes)
+    assert asym.inputs[:3] == (f"M_{NAME}_right", f"M_{NAME}_left", "stabilizer")
+    assert asym.outputs[:4] == (f"delta_a_{NAME}_right", f"delta_a_{NAME}_left",
+                                "HM_aileron_right", "HM_aileron_left")
     union = np.concatenate([sym.eigenvalues(), anti.eigenvalues()])
     ev = asym.eigenvalues()
     scale = np.abs(union).max()
@@ -59,18 +69,20 @@ def test_asymmetric_eigenvalues_are_the_union_of_the_halves(uav, uav_test_rfas):
         assert np.min(np.abs(ev - lam)) < 1e-9 * scale
     assert asym.n_states == 2 * (bs.n_modes + ba.n_modes) + rs.n_states + ra.n_states  # Eq. 12
     # both actuators connected alike: the union of the connected halves
-    k = uav.params.k_nominal - bs.spring(ACT).stiffness
-    closed = asym.feedback({("M_right", "delta_a_right"): -k, ("M_left", "delta_a_left"): -k})
+    k = _k_nominal(uav) - bs.spring(ACT).stiffness
+    closed = asym.feedback({(f"M_{NAME}_right", f"delta_a_{NAME}_right"): -k,
+                            (f"M_{NAME}_left", f"delta_a_{NAME}_left"): -k})
     halves = np.concatenate([
-        sym.feedback({(f"M_{ACT}", f"delta_{ACT}"): -k}).eigenvalues(),
-        anti.feedback({(f"M_{ACT}", f"delta_{ACT}"): -k}).eigenvalues()])
+        sym.feedback({(f"M_{NAME}", f"delta_a_{NAME}"): -k}).eigenvalues(),
+        anti.feedback({(f"M_{NAME}", f"delta_a_{NAME}"): -k}).eigenvalues()])
     ev = closed.eigenvalues()
     for lam in halves:
         assert np.min(np.abs(ev - lam)) < 1e-8 * scale
 
 
 def test_outputs_are_consistent(uav, uav_test_rfas):
-    node = uav.wing_nodes[-1]
+    wing = next(sp for sp in uav.splines if sp.name == "wing")
+    node = wing.nodes[-1]  # the wing tip
     outs = [NodeOutput(node, 3, "displacement"), NodeOutput(node, 3, "velocity"),
             NodeOutput(node, 3, "acceleration")]
     p = _plant(uav_test_rfas, "symmetric", velocity=25.0, density=1.225, node_outputs=outs)

@@ -10,12 +10,15 @@ from pathlib import Path
 
 import pytest
 
-from aeroservo.studies.cases import read_case
 from aeroservo.cli import main
 from aeroservo.errors import ModelError
 from aeroservo.io.model_file import TomlSource, key_lines
+from aeroservo.studies.cases import read_case
 
 ROOT = Path(__file__).resolve().parents[2]
+#: the UAV's free-play (roll) actuator: signal keys aileron_right, aileron_left
+ACT = "aileron"
+
 
 def _is_case(path: Path) -> bool:
     """Case files among the examples (model files carry format = "aeroservo-model")."""
@@ -51,8 +54,10 @@ def test_example_runs(example, tmp_path, capsys):
         n = round((spec.duration or 0) * spec.output_rate) + 1
         assert len(rows) - 1 == n
         assert float(rows[-1][0]) == pytest.approx(spec.duration)
+        if spec.model_name == "uav":
+            assert spec.actuator == ACT and spec.sensor == "roll_rate"
         for side in ("right", "left"):
-            lco = run["lco"][f"delta_s_{side}"]
+            lco = run["lco"][f"delta_s_{spec.actuator}_{side}"]
             assert lco["status"] and math.isfinite(lco["amplitude_deg"])
         if spec.closed_loop:
             c = run["controller"]
@@ -109,6 +114,10 @@ MALFORMED = [
     ("values = [0.0, 0.0, 0.1, 0.1, -0.05]", "values = [0.0, 0.1]",
      "[simulation.command] values", "values ="),
     ('"HM_aileron_left"]', '"HM_aileron_lft"]', "[outputs] signals", "signals ="),
+    ('"delta_s_aileron_left",', '"delta_s_left",', "[outputs] signals", "signals ="),
+    ('actuator = "aileron"', 'actuator = "elevator"', "[freeplay] actuator", "actuator ="),
+    ('actuator = "aileron"', "actuator = 3", "[freeplay] actuator", "actuator ="),
+    ('sensor = "roll_rate"', 'sensor = "pitch_rate"', "[controller] sensor", "sensor ="),
     ("ki = 0.5", 'ki = 0.5\ndesign = "auto"', "[controller] design", "design ="),
     ("duration = 3.0", "duration = 0", "[simulation] duration", "duration ="),
 ]
@@ -166,6 +175,7 @@ def test_defaults(tmp_path):
                     '[simulation]\nscenario = "roll-step-freeplay"\n')
     s = read_case(case)
     assert s.speeds == (25.0,) and s.density == 1.225
+    assert s.actuator == ACT and s.sensor == "roll_rate"  # the first mirrored actuator
     assert s.gap_right_deg == s.gap_left_deg == 0.5 and s.aileron_command_deg == -0.5
     assert s.design == "auto" and s.gain_margin_db == 6.0 and s.phase_margin_deg == 45.0
     assert s.duration is None and s.output_rate == 500.0 and s.closed_loop and s.free_play
@@ -226,7 +236,8 @@ def test_open_loop_command_history_in_degrees(tmp_path, capsys):
                     'right_deg = 0.0\nleft_deg = 0.0\n[simulation]\noutput_rate = 100.0\n'
                     '[simulation.command]\nsignal = "delta_cmd_anti"\n'
                     'times = [0.0, 0.2, 1.0]\nvalues = [0.0, 0.5, 0.5]\n'
-                    '[outputs]\nsignals = ["delta_cmd", "delta_s_right"]\nangles = "deg"\n')
+                    '[outputs]\nsignals = ["delta_cmd", "delta_s_aileron_right"]\n'
+                    'angles = "deg"\n')
     assert main(["run", str(case), "--out", str(tmp_path / "out"), "--json"]) == 0
     run = json.loads(capsys.readouterr().out)["runs"][0]
     assert run["controller"] is None and run["duration"] == 1.0
@@ -234,7 +245,7 @@ def test_open_loop_command_history_in_degrees(tmp_path, capsys):
     assert run["events"] == 0  # no free play
     with (tmp_path / "out" / run["csv"]).open() as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == ["t_s", "delta_cmd_deg", "delta_s_right_deg"]
+    assert rows[0] == ["t_s", "delta_cmd_deg", "delta_s_aileron_right_deg"]
     assert float(rows[-1][1]) == pytest.approx(0.5, rel=1e-12)
 
 
@@ -246,7 +257,8 @@ def test_unequal_right_and_left_gaps_run(tmp_path, capsys, scenario):
     case.write_text('[model]\nname = "uav"\n[flight]\nspeed = 25.0\n[freeplay]\n'
                     'right_deg = 0.5\nleft_deg = 0.3\n[simulation]\n'
                     f'scenario = "{scenario}"\nduration = 0.5\noutput_rate = 100.0\n'
-                    '[outputs]\nsignals = ["delta_s_right", "delta_s_left", "roll_rate"]\n')
+                    '[outputs]\nsignals = ["delta_s_aileron_right", "delta_s_aileron_left", '
+                    '"roll_rate"]\n')
     spec = read_case(case)
     assert (spec.gap_right_deg, spec.gap_left_deg) == (0.5, 0.3) and spec.free_play
     assert main(["run", str(case), "--out", str(tmp_path / "out"), "--json"]) == 0
@@ -254,11 +266,13 @@ def test_unequal_right_and_left_gaps_run(tmp_path, capsys, scenario):
     assert run["status"] == "ok"
     trim = run["trim"]
     acts = trim["actuators"]
-    assert acts["right"]["gap_deg"] == pytest.approx(0.5)
-    assert acts["left"]["gap_deg"] == pytest.approx(0.3)
+    assert list(acts) == [f"{ACT}_right", f"{ACT}_left"]  # the asymmetric trim's sides
+    right, left = acts[f"{ACT}_right"], acts[f"{ACT}_left"]
+    assert right["gap_deg"] == pytest.approx(0.5)
+    assert left["gap_deg"] == pytest.approx(0.3)
     assert trim["differential_command_deg"] == pytest.approx(-0.1, rel=1e-6)
-    assert acts["right"]["command_deg"] - acts["left"]["command_deg"] == pytest.approx(-0.2)
-    assert acts["right"]["delta_t_deg"] == pytest.approx(acts["left"]["delta_t_deg"])
+    assert right["command_deg"] - left["command_deg"] == pytest.approx(-0.2)
+    assert right["delta_t_deg"] == pytest.approx(left["delta_t_deg"])
     with (tmp_path / "out" / run["csv"]).open() as fh:
         rows = list(csv.reader(fh))
     assert [float(v) for v in rows[1][1:]] == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
@@ -286,5 +300,6 @@ def test_case_naming_a_malformed_model_file(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     line = next(i for i, s in enumerate(model.read_text().splitlines(), 1)
                 if s.startswith("k_nominal"))
-    assert "m.toml" in err and f"line {line}: [actuator] k_nominal" in err
+    # the model file's actuators are an array of tables: the first is [[actuator]] #1
+    assert "m.toml" in err and f"line {line}: [[actuator]] #1 k_nominal" in err
     assert "\n" not in err and not out.exists()

@@ -1,5 +1,6 @@
 """Helpers of the control tests: a small asymmetric toy plant with the UAV plant's signal
-names (fast tests), and the UAV's asymmetric plant at 25 m/s (slow tests, built once).
+names (actuator ``aileron``: ``M_aileron_right``, ``delta_a_aileron_right``, ...; fast
+tests), and the UAV's asymmetric plant at 25 m/s (slow tests, built once).
 
 (A module, not a conftest.py: other test modules import the root conftest by name.)"""
 
@@ -55,9 +56,9 @@ def toy_plant(sigma_sym: float = 0.05) -> StateSpaceModel:
     return StateSpaceModel(a, b, c, d,
                            states=["d_r", "d_r_dot", "d_l", "d_l_dot", "phi", "p", "q",
                                    "q_dot", "h"],
-                           inputs=["M_right", "M_left", "stabilizer"],
-                           outputs=["delta_a_right", "delta_a_left", "roll_rate",
-                                    "HM_aileron_right", "HM_aileron_left", "h"],
+                           inputs=["M_aileron_right", "M_aileron_left", "stabilizer"],
+                           outputs=["delta_a_aileron_right", "delta_a_aileron_left",
+                                    "roll_rate", "HM_aileron_right", "HM_aileron_left", "h"],
                            name="toy")
 
 
@@ -65,11 +66,11 @@ def toy_plant(sigma_sym: float = 0.05) -> StateSpaceModel:
 def uav_plant_25() -> tuple[StateSpaceModel, float]:
     """The UAV's asymmetric plant at 25 m/s, sea level, actuators disconnected
     (Minimum-State aerodynamics), and the nominal actuator stiffness (N m/rad)."""
-    from aeroservo.studies.flutter import uav_plants
+    from aeroservo.ase.aircraft_plants import aircraft_plants
     from conftest import _uav
 
     uav = _uav()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ExtrapolationWarning)
-        plant = uav_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
-    return plant, uav.params.k_nominal
+        plant = aircraft_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
+    return plant, uav.actuator("aileron").k_nominal

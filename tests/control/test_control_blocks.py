@@ -27,9 +27,9 @@ def dc_gain(m):
 
 def test_actuator_dc_gain_poles_rate_output_and_names():
     w, z, tau = 50.0, 0.6, 0.02
-    act = third_order_actuator("right", omega=w, zeta=z, tau=tau)
-    assert act.inputs == ("delta_cmd_right",)
-    assert act.outputs == ("delta_c_right", "delta_c_rate_right")
+    act = third_order_actuator("aileron_right", omega=w, zeta=z, tau=tau)  # a loop's side key
+    assert act.inputs == ("delta_cmd_aileron_right",)
+    assert act.outputs == ("delta_c_aileron_right", "delta_c_rate_aileron_right")
     np.testing.assert_allclose(dc_gain(act), [[1.0], [0.0]], atol=1e-14)
     wd = w * math.sqrt(1.0 - z * z)
     expected = np.array([-1.0 / tau, -z * w + 1j * wd, -z * w - 1j * wd])

@@ -127,7 +127,8 @@ def test_uav_design_meets_margins_at_the_actuator_input(uav_design):
     assert all(abs(p) >= 45.0 for p in m.phase_margins_deg)
     # the slow unstable roots: any beyond the neutral band is symmetric, fixed for the
     # antisymmetric loop, and reported (which fit gives one depends on the Minimum-State fit)
-    conn = plant.feedback({("M_right", "delta_a_right"): -k, ("M_left", "delta_a_left"): -k})
+    conn = plant.feedback({("M_aileron_right", "delta_a_aileron_right"): -k,
+                           ("M_aileron_left", "delta_a_aileron_left"): -k})
     lam, vec = np.linalg.eig(conn.A)
     ns = plant.info["n_states_symmetric"]
     band = m.stability.neutral_band
@@ -151,8 +152,8 @@ def test_uav_roll_step_settles_and_python_control_matches_simulate(uav_design):
     assert math.sqrt(d.tracking_ise / 10.0) == pytest.approx(s.tracking_rms, rel=1e-3)
     # python-control's own step response of the linear closed loop against ours (issue 7)
     t = np.linspace(0.0, 10.0, 2001)
-    outs = ["roll_rate", "p_ref", "delta_a_right", "delta_a_left", "delta_c_right",
-            "HM_aileron_right"]
+    outs = ["roll_rate", "p_ref", "delta_a_aileron_right", "delta_a_aileron_left",
+            "delta_c_aileron_right", "HM_aileron_right"]
     sub = loop.select(inputs=["p_cmd"], outputs=outs)
     ref = np.asarray(control.step_response(sub.to_control(), T=t).outputs).reshape(len(outs),
                                                                                   -1)
@@ -161,4 +162,4 @@ def test_uav_roll_step_settles_and_python_control_matches_simulate(uav_design):
     for i, name in enumerate(outs):
         assert np.max(np.abs(ours[name] - ref[i])) < 1e-8 * np.max(np.abs(ref[i])), name
     # right and left ailerons move opposite ways
-    assert ours["delta_a_right"][-1] > 0.0 > ours["delta_a_left"][-1]
+    assert ours["delta_a_aileron_right"][-1] > 0.0 > ours["delta_a_aileron_left"][-1]

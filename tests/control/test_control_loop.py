@@ -33,8 +33,8 @@ def spring_gains(k):
     """M = -k (delta_a - delta_c) on both sides, as StateSpaceModel.feedback gains."""
     g = {}
     for s in ("right", "left"):
-        g[(f"M_{s}", f"delta_a_{s}")] = -k
-        g[(f"M_{s}", f"delta_c_{s}")] = k
+        g[(f"M_aileron_{s}", f"delta_a_aileron_{s}")] = -k
+        g[(f"M_aileron_{s}", f"delta_c_aileron_{s}")] = k
     return g
 
 
@@ -53,19 +53,20 @@ def rel_err(a, b):
 
 def test_loop_signals(toy):
     loop = roll_rate_loop(toy, k_theta=K_THETA, **GAINS)
-    for name in ("p_cmd", "delta_cmd_anti", "M_right", "M_left", "stabilizer"):
+    for name in ("p_cmd", "delta_cmd_anti", "M_aileron_right", "M_aileron_left", "stabilizer"):
         loop.input_index(name)
-    for name in ("p_ref", "roll_rate", "p_error", "delta_cmd", "delta_c_right", "delta_c_left",
-                 "delta_a_right", "delta_a_left", "delta_s_right", "delta_s_left",
-                 "HM_aileron_right", "HM_aileron_left", "h"):
+    for name in ("p_ref", "roll_rate", "p_error", "delta_cmd", "delta_c_aileron_right",
+                 "delta_c_aileron_left", "delta_a_aileron_right", "delta_a_aileron_left",
+                 "delta_s_aileron_right", "delta_s_aileron_left", "HM_aileron_right",
+                 "HM_aileron_left", "h"):
         loop.output_index(name)
     assert loop.n_states == toy.n_states + 2 * 3 + 2 + 1
     assert loop.info["kp"] == GAINS["kp"] and loop.info["free_play"] is False
     # the free-play elements may read delta_a and delta_c: no feedthrough from M to them
     fp = roll_rate_loop(toy, k_theta=K_THETA, free_play=True, **GAINS)
     for s in ("right", "left"):
-        for y in (f"delta_a_{s}", f"delta_c_{s}"):
-            for u in ("M_right", "M_left"):
+        for y in (f"delta_a_aileron_{s}", f"delta_c_aileron_{s}"):
+            for u in ("M_aileron_right", "M_aileron_left"):
                 assert fp.D[fp.output_index(y), fp.input_index(u)] == 0.0
 
 
@@ -75,10 +76,12 @@ def test_positive_roll_command_gives_positive_roll_rate_and_opposite_ailerons(to
     y = control_response(loop, t, {"p_cmd": np.ones_like(t)})
     get = {name: y[loop.output_index(name)] for name in loop.outputs}
     assert get["roll_rate"][-1] == pytest.approx(1.0, abs=0.02)
-    assert get["delta_cmd"][-1] > 0.0 and get["delta_c_right"][-1] > 0.0
-    scale = np.max(np.abs(get["delta_c_right"]))
-    np.testing.assert_allclose(get["delta_c_left"], -get["delta_c_right"], atol=1e-12 * scale)
-    np.testing.assert_allclose(get["delta_a_left"], -get["delta_a_right"], atol=1e-10 * scale)
+    assert get["delta_cmd"][-1] > 0.0 and get["delta_c_aileron_right"][-1] > 0.0
+    scale = np.max(np.abs(get["delta_c_aileron_right"]))
+    np.testing.assert_allclose(get["delta_c_aileron_left"], -get["delta_c_aileron_right"],
+                               atol=1e-12 * scale)
+    np.testing.assert_allclose(get["delta_a_aileron_left"], -get["delta_a_aileron_right"],
+                               atol=1e-10 * scale)
     np.testing.assert_allclose(get["p_error"], get["p_ref"] - get["roll_rate"], atol=1e-12)
     # the antisymmetric loop does not excite the symmetric mode
     assert np.max(np.abs(get["h"])) < 1e-10
@@ -91,8 +94,8 @@ def test_open_loop_variant_drives_right_plus_left_minus(toy):
     # DC of the actuator outputs (their states are not coupled back to the plant)
     t = np.linspace(0.0, 2.0, 2001)
     y = control_response(sys, t, {"delta_cmd_anti": np.full(t.size, 0.01)})
-    assert y[sys.output_index("delta_c_right"), -1] == pytest.approx(0.01, rel=1e-6)
-    assert y[sys.output_index("delta_c_left"), -1] == pytest.approx(-0.01, rel=1e-6)
+    assert y[sys.output_index("delta_c_aileron_right"), -1] == pytest.approx(0.01, rel=1e-6)
+    assert y[sys.output_index("delta_c_aileron_left"), -1] == pytest.approx(-0.01, rel=1e-6)
     assert np.all(y[sys.output_index("delta_cmd")] == 0.01)
     assert y[sys.output_index("roll_rate"), -1] > 0.0
     assert j == 0
@@ -101,8 +104,8 @@ def test_open_loop_variant_drives_right_plus_left_minus(toy):
 def test_loop_transfer_is_actuator_times_connected_plant(toy):
     g = loop_transfer(toy, k_theta=K_THETA).to_control()
     act = third_order_actuator("x").select(outputs=["delta_c_x"]).to_control()
-    conn = toy.feedback({("M_right", "delta_a_right"): -K_THETA,
-                         ("M_left", "delta_a_left"): -K_THETA})
+    conn = toy.feedback({("M_aileron_right", "delta_a_aileron_right"): -K_THETA,
+                         ("M_aileron_left", "delta_a_aileron_left"): -K_THETA})
     b = K_THETA * (conn.B[:, 0] - conn.B[:, 1])  # M = k delta_c: right +, left -
     c = conn.C[conn.output_index("roll_rate")]
     for w in (0.05, 1.0, 10.0, 59.0, 300.0):
@@ -144,7 +147,8 @@ def test_control_forced_response_matches_simulate_to_1e8(toy):
 def test_free_play_loop_with_zero_gap_elements_is_the_connected_loop(toy):
     conn = roll_rate_loop(toy, k_theta=K_THETA, **GAINS)
     fp = roll_rate_loop(toy, k_theta=K_THETA, free_play=True, **GAINS)
-    els = [FreePlay(f"delta_a_{s}", f"M_{s}", K_THETA, 0.0, command=f"delta_c_{s}")
+    els = [FreePlay(f"delta_a_aileron_{s}", f"M_aileron_{s}", K_THETA, 0.0,
+                    command=f"delta_c_aileron_{s}")
            for s in ("right", "left")]
     t = np.linspace(0.0, 3.0, 1501)
     a = simulate(fp, t, elements=els, inputs={"p_cmd": 1.0}, outputs=["roll_rate"])
@@ -152,7 +156,8 @@ def test_free_play_loop_with_zero_gap_elements_is_the_connected_loop(toy):
     assert rel_err(a.y, b.y) < 1e-9
     # with a gap the elements switch, and the loop still follows the command
     gap = math.radians(0.5)
-    els = [FreePlay(f"delta_a_{s}", f"M_{s}", K_THETA, gap, command=f"delta_c_{s}")
+    els = [FreePlay(f"delta_a_aileron_{s}", f"M_aileron_{s}", K_THETA, gap,
+                    command=f"delta_c_aileron_{s}")
            for s in ("right", "left")]
     c = simulate(fp, t, elements=els, inputs={"p_cmd": 1.0}, outputs=["roll_rate"])
     assert c.ok and len(c.events) > 0
@@ -186,10 +191,11 @@ def test_bad_loop_input_names_the_item(toy, kwargs, message):
 
 def test_bad_plant_is_refused():
     plant = toy_plant()
-    with pytest.raises(ModelError, match="M_right"):
-        roll_rate_loop(plant.select(inputs=["M_left", "stabilizer"]), k_theta=K_THETA,
+    with pytest.raises(ModelError, match="M_aileron_right"):
+        roll_rate_loop(plant.select(inputs=["M_aileron_left", "stabilizer"]), k_theta=K_THETA,
                        **GAINS)
-    with pytest.raises(ModelError, match="delta_a_left"):
-        actuated_plant(plant.select(outputs=["delta_a_right", "roll_rate"]), k_theta=K_THETA)
+    with pytest.raises(ModelError, match="delta_a_aileron_left"):
+        actuated_plant(plant.select(outputs=["delta_a_aileron_right", "roll_rate"]),
+                       k_theta=K_THETA)
     with pytest.raises(ModelError, match="StateSpaceModel"):
         roll_rate_loop(plant.to_control(), k_theta=K_THETA, **GAINS)

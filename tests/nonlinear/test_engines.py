@@ -139,19 +139,19 @@ def test_conner_section_matches_dop853_over_20_s():
 
 @pytest.mark.slow
 def test_uav_asymmetric_plant_with_two_free_plays_matches_dop853_over_20_s():
+    from aeroservo.ase.aircraft_plants import aircraft_plants
     from aeroservo.models import build_uav
-    from aeroservo.studies.flutter import uav_plants
 
     uav = build_uav()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ExtrapolationWarning)
-        plant = uav_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
-    k, gap = uav.params.k_nominal, np.deg2rad(0.5)
-    els = [FreePlay("delta_a_right", "M_right", k, gap),
-           FreePlay("delta_a_left", "M_left", k, gap)]
-    x0 = plant.B[:, plant.input_index("M_right")] * 0.02
+        plant = aircraft_plants(uav, rfa="minimum_state").asymmetric(25.0, "disconnected")
+    k, gap = uav.actuator("aileron").k_nominal, np.deg2rad(0.5)
+    els = [FreePlay("delta_a_aileron_right", "M_aileron_right", k, gap),
+           FreePlay("delta_a_aileron_left", "M_aileron_left", k, gap)]
+    x0 = plant.B[:, plant.input_index("M_aileron_right")] * 0.02
     t = np.linspace(0.0, 20.0, 20001)
-    outs = ["delta_a_right", "delta_a_left", "roll_rate"]
+    outs = ["delta_a_aileron_right", "delta_a_aileron_left", "roll_rate"]
     res = simulate(plant, t, x0, elements=els, outputs=outs)
     ref = ode_solution(plant, t, x0, els, rtol=1e-11, atol=1e-14, outputs=outs)
     assert len(res.events) == ref.switches > 100

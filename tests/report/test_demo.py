@@ -148,6 +148,9 @@ def test_full_demo(demo_run, record_property):
     assert summary[1].startswith("flutter, actuator disconnected")
     assert [s.split()[1] for s in summary[2:]] == ["open-loop-step", "roll-step-freeplay",
                                                   "roll-maneuver"]
+    # the LCO sides of the roll actuator by side alone (not its signal key aileron_right)
+    for s in summary[2:]:
+        assert ": right " in s and ", left " in s and "aileron_" not in s, s
     assert f"report: {out / 'report.html'}" in lines[-6]
 
     text = (out / "report.html").read_text(encoding="utf-8")
@@ -164,7 +167,7 @@ def test_full_demo(demo_run, record_property):
         for scen in ("open_loop_step", "roll_step_linear", "roll_step_freeplay",
                      "roll_maneuver"):
             assert ds[f"time_{scen}"].attrs["units"] == "s"
-            assert ds[f"{scen}__delta_s_right"].attrs["units"] == "rad"
+            assert ds[f"{scen}__delta_s_aileron_right"].attrs["units"] == "rad"
         np.testing.assert_array_equal(ds["speed"].values, np.arange(5.0, 60.5, 1.0))
         for cfg in ("symmetric_connected", "antisymmetric_disconnected",
                     "symmetric_connected_pk"):

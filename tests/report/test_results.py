@@ -63,7 +63,8 @@ def _trim():
 def dataset():
     t1 = np.linspace(0.0, 1.0, 11)
     t2 = np.linspace(0.0, 2.0, 5)
-    scen = {"roll-step": FakeResult(t1, {"roll_rate": np.sin(t1), "delta_s_right": t1 ** 2,
+    scen = {"roll-step": FakeResult(t1, {"roll_rate": np.sin(t1),
+                                         "delta_s_aileron_right": t1 ** 2,
                                          "HM_aileron_right": -t1}),
             "open-loop": FakeResult(t2, {"p_ref": t2 + 1.0})}
     speeds = [5.0, 5.5, 6.0, 7.0]
@@ -78,7 +79,7 @@ def dataset():
                        structural_branches={"symmetric_connected": [0]},
                        table1={"symmetric": _table1(1.0), "antisymmetric": _table1(2.0)},
                        trim=_trim(),
-                       lco=[{"scenario": "open-loop", "output": "delta_s_right",
+                       lco=[{"scenario": "open-loop", "output": "delta_s_aileron_right",
                              "amplitude_deg": 0.7, "frequency_hz": 4.6, "t_start": 30.0,
                              "t_end": 60.0}],
                        attrs={"speed_m_per_s": 25.0, "gap_deg": 0.5, "model": "uav",
@@ -92,7 +93,7 @@ def test_layout(dataset):
     assert ds["open_loop__p_ref"].dims == ("time_open_loop",)
     assert ds["roll_step__roll_rate"].attrs["units"] == "rad/s"
     assert ds["roll_step__HM_aileron_right"].attrs["units"] == "N m"
-    assert ds["roll_step__delta_s_right"].attrs["scenario"] == "roll-step"
+    assert ds["roll_step__delta_s_aileron_right"].attrs["scenario"] == "roll-step"
     # inserted speeds are left out: the common speed coordinate is the requested one
     np.testing.assert_array_equal(ds["speed"].values, [5.0, 6.0, 7.0])
     np.testing.assert_array_equal(ds["locus_symmetric_connected_real"].values[:, 0],

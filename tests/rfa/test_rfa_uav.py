@@ -3,6 +3,7 @@ data, fast) and the fit errors on the example UAV's GAFs (slow)."""
 
 from __future__ import annotations
 
+import importlib
 from types import SimpleNamespace
 
 import numpy as np
@@ -28,8 +29,10 @@ def synthetic_gaf(n_rows: int, n_cols: int, seed: int) -> SimpleNamespace:
 
 def test_rfa_case_reports_the_uav_acceptance(monkeypatch) -> None:
     gafs = {"symmetric": synthetic_gaf(3, 4, 1), "antisymmetric": synthetic_gaf(3, 3, 2)}
-    monkeypatch.setattr("aeroservo.models.build_uav", lambda: None)
-    monkeypatch.setattr("aeroservo.models.uav_aero.uav_gafs", lambda uav: gafs)
+    # the module by import: the package attribute aeroservo.ase.aircraft_plants is the
+    # function of that name (re-exported by aeroservo.ase), not the module
+    plants_module = importlib.import_module("aeroservo.ase.aircraft_plants")
+    monkeypatch.setattr(plants_module, "aircraft_gafs", lambda aircraft, **kw: gafs)
     monkeypatch.setattr(rfa_case, "MS_SWEEP", (1, 2, 3))
     monkeypatch.setattr(rfa_case, "ROGER_SWEEP", (1, 2))
     res = {r.quantity: r for r in rfa_case.rfa_case()}
@@ -68,19 +71,19 @@ def test_states_needed_when_the_bound_is_not_reached() -> None:
 
 @pytest.fixture(scope="module")
 def uav_full_gafs():
+    from aeroservo.ase.aircraft_plants import aircraft_gafs
     from aeroservo.models import build_uav
-    from aeroservo.models.uav_aero import uav_gafs
 
-    return uav_gafs(build_uav())  # the default on-disk cache, as `aeroservo rfa uav`
+    return aircraft_gafs(build_uav())  # the default on-disk cache, as `aeroservo rfa uav`
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
-def test_uav_roger_four_lags_within_two_percent(uav_full_gafs, sym: str) -> None:
-    from aeroservo.models.uav_aero import fit_rfa, rfa_methods
+def test_uav_roger_four_lags_within_two_percent(uav, uav_full_gafs, sym: str) -> None:
+    from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
 
     g = uav_full_gafs[sym]
-    rfa = fit_rfa(g, rfa_methods()["roger"], weights="unit")
+    rfa = fit_rfa(g, rfa_methods(uav)["roger"], weights="unit")
     assert rfa.n_states == 4 * g.Q.shape[2]
     # measured: 0.88 % symmetric, 0.56 % antisymmetric (8/4/4-box mesh: 1.01 %, 0.70 %)
     assert rfa.error_report(g.Q, g.k).relative_error <= 0.02
@@ -89,11 +92,11 @@ def test_uav_roger_four_lags_within_two_percent(uav_full_gafs, sym: str) -> None
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
-def test_uav_minimum_state_eight_states_within_two_percent(uav_full_gafs, sym: str) -> None:
-    from aeroservo.models.uav_aero import fit_rfa, rfa_methods
+def test_uav_minimum_state_eight_states_within_two_percent(uav, uav_full_gafs, sym: str) -> None:
+    from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
 
     g = uav_full_gafs[sym]
-    rfa = fit_rfa(g, rfa_methods()["minimum_state"], weights="unit")
+    rfa = fit_rfa(g, rfa_methods(uav)["minimum_state"], weights="unit")
     assert rfa.n_states <= 8 and np.all(rfa.lag_roots > 0)
     np.testing.assert_allclose(rfa.evaluate(0.0)[0], g.Q[0], rtol=0,
                                atol=1e-10 * np.abs(g.Q[0]).max())
@@ -109,17 +112,17 @@ MS_PAIRS_ERRORS = {"symmetric": (0.01447, 0.01318, 0.01302, 0.01293, 0.01336),
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
-def test_uav_minimum_state_with_complex_pairs(uav_full_gafs, sym: str) -> None:
+def test_uav_minimum_state_with_complex_pairs(uav, uav_full_gafs, sym: str) -> None:
     """Two complex lag pairs among the eight states: every pole stable, k = 0 exact, the
     error below the real-root fit's (measured: 1.30 % symmetric, 1.01 % antisymmetric, against
     1.45 % and 1.06 % with real roots; the pairs go to the upper magnitude bound at the least
     admissible damping, i.e. they stand in for terms above the fitted k, like the real
     roots' cluster)."""
-    from aeroservo.models.uav_aero import fit_rfa, rfa_methods
+    from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
     from aeroservo.rfa import MinimumState
 
     g = uav_full_gafs[sym]
-    real = fit_rfa(g, rfa_methods()["minimum_state"], weights="unit")
+    real = fit_rfa(g, rfa_methods(uav)["minimum_state"], weights="unit")
     rfa = fit_rfa(g, MinimumState(n_lags=8, n_complex_pairs=2), weights="unit")
     assert rfa.n_states == 8 and rfa.n_complex_pairs == 2
     assert np.all(rfa.lag_poles.real < 0) and np.all(np.linalg.eigvals(rfa.R).real < 0)
