@@ -12,7 +12,7 @@ import json
 import time
 
 from aeroservo._blas import single_thread_blas
-from aeroservo.ase.aircraft_plants import aircraft_gafs, fit_rfa
+from aeroservo.ase.plants import aircraft_gafs, fit_rfa
 from aeroservo.models import build_uav
 from aeroservo.rfa import MinimumState, Roger
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.analysis.flutter import track_roots
-from aeroservo.ase.aircraft_plants import aircraft_plants
+from aeroservo.ase.plants import aircraft_plants
 from aeroservo.models import build_uav
 
 

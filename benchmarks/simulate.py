@@ -81,7 +81,7 @@ def conner_case(duration: float) -> dict:
 
 
 def uav_case(duration: float) -> dict:
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.models import build_uav
 
     uav = build_uav()
@@ -96,7 +96,7 @@ def uav_case(duration: float) -> dict:
 
 
 def roll_maneuver_case(duration: float) -> dict:
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.models import build_uav
     from aeroservo.studies.scenarios import maneuver_study, scenario_setup
 

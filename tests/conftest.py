@@ -79,7 +79,7 @@ TEST_K = (0.0, 0.1, 0.3, 0.6, 1.0, 2.0)
 def uav_test_gafs(tmp_path_factory):
     """UAV GAFs (17 modes, both half models) at TEST_K, computed once per session."""
     from aeroservo.aero.cache import AICCache
-    from aeroservo.ase.aircraft_plants import aircraft_gafs
+    from aeroservo.ase.plants import aircraft_gafs
 
     cache = AICCache(tmp_path_factory.mktemp("aic"))
     return aircraft_gafs(_uav(), k=TEST_K, cache=cache)

@@ -28,7 +28,7 @@ from aeroservo.analysis.trim import (
     trim,
 )
 from aeroservo.ase.aircraft import Actuator, Aircraft, GafSettings, TrimControl
-from aeroservo.ase.aircraft_plants import AircraftPlants, aircraft_gafs
+from aeroservo.ase.plants import AircraftPlants, aircraft_gafs
 from aeroservo.errors import ModelError, SolverError
 from aeroservo.models.uav import UAVParameters, build_uav
 from aeroservo.models.uav_aero import AILERON, MACH, STABILIZER

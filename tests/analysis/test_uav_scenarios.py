@@ -26,7 +26,7 @@ RIGHT, LEFT = f"{ACT}_right", f"{ACT}_left"
 
 @pytest.fixture(scope="module")
 def study(uav):
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
 
     s = maneuver_study(aircraft_plants(uav, rfa="minimum_state"))
     assert s.actuator == ACT and (s.key("right"), s.key("left")) == (RIGHT, LEFT)

@@ -144,7 +144,7 @@ def test_plants_build_with_every_actuator(aircraft):
     asymmetric aircraft's
     inputs are the right and left hinge moments of the mirrored actuators and the rudder's;
     the connected aircraft has no spurious unstable root."""
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the highest modes' aerodynamics are extrapolated

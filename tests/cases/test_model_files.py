@@ -82,7 +82,7 @@ def test_round_trip_gaf_inputs(model_path, uav):
     """The GAF inputs (panels, boxes, splines onto the plant basis) are identical: so are the
     GAFs, checked at two reduced frequencies of the antisymmetric half."""
     from aeroservo.aero.spline import spline_matrices
-    from aeroservo.ase.aircraft_plants import aircraft_gafs
+    from aeroservo.ase.plants import aircraft_gafs
 
     v = read_model_file(model_path)
     ma = uav.half("antisymmetric", "free_play")

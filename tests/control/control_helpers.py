@@ -66,7 +66,7 @@ def toy_plant(sigma_sym: float = 0.05) -> StateSpaceModel:
 def uav_plant_25() -> tuple[StateSpaceModel, float]:
     """The UAV's asymmetric plant at 25 m/s, sea level, actuators disconnected
     (Minimum-State aerodynamics), and the nominal actuator stiffness (N m/rad)."""
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from conftest import _uav
 
     uav = _uav()

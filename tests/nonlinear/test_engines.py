@@ -139,7 +139,7 @@ def test_conner_section_matches_dop853_over_20_s():
 
 @pytest.mark.slow
 def test_uav_asymmetric_plant_with_two_free_plays_matches_dop853_over_20_s():
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.models import build_uav
 
     uav = build_uav()

@@ -17,7 +17,7 @@ the UAV), but the chain amplifies round-off far beyond 1e-9: measured with the c
 kernel, 5e-9 on the Roger flutter points, 1e-8 on the PI design, 8e-6 on the p-k divergence
 speed (an unrefined zero crossing), 1e-5 on the Minimum-State plant's disconnected flutter
 speed and 3e-5 on the scenarios' LCO amplitudes (the ill-conditioned Minimum-State fit, see
-:func:`~aeroservo.ase.aircraft_plants.aircraft_plants`). A pin at 1e-9 holds only for
+:func:`~aeroservo.ase.plants.aircraft_plants`). A pin at 1e-9 holds only for
 bit-identical inputs, so it pins the AICs' implementation too; the two implementations are
 compared with each other by the DLM tests.
 
@@ -204,7 +204,7 @@ def _speeds() -> np.ndarray:
 @pytest.fixture(scope="module")
 def flutter_plants(aircraft):
     """The flutter plants (Roger, 6 optimized lags), as the demo's flutter and p-k stages."""
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
 
     with single_thread_blas():
         return aircraft_plants(aircraft, cache=CACHE)
@@ -222,7 +222,7 @@ def flutter_cases(flutter_plants):
 @pytest.fixture(scope="module")
 def study(aircraft):
     """The Minimum-State plants, trim with free play and PI design at 25 m/s."""
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.studies.scenarios import maneuver_study
 
     with single_thread_blas(), warnings.catch_warnings():

@@ -29,9 +29,9 @@ def synthetic_gaf(n_rows: int, n_cols: int, seed: int) -> SimpleNamespace:
 
 def test_rfa_case_reports_the_uav_acceptance(monkeypatch) -> None:
     gafs = {"symmetric": synthetic_gaf(3, 4, 1), "antisymmetric": synthetic_gaf(3, 3, 2)}
-    # the module by import: the package attribute aeroservo.ase.aircraft_plants is the
+    # the module by import: the package attribute aeroservo.ase.plants is the
     # function of that name (re-exported by aeroservo.ase), not the module
-    plants_module = importlib.import_module("aeroservo.ase.aircraft_plants")
+    plants_module = importlib.import_module("aeroservo.ase.plants")
     monkeypatch.setattr(plants_module, "aircraft_gafs", lambda aircraft, **kw: gafs)
     monkeypatch.setattr(rfa_case, "MS_SWEEP", (1, 2, 3))
     monkeypatch.setattr(rfa_case, "ROGER_SWEEP", (1, 2))
@@ -71,7 +71,7 @@ def test_states_needed_when_the_bound_is_not_reached() -> None:
 
 @pytest.fixture(scope="module")
 def uav_full_gafs():
-    from aeroservo.ase.aircraft_plants import aircraft_gafs
+    from aeroservo.ase.plants import aircraft_gafs
     from aeroservo.models import build_uav
 
     return aircraft_gafs(build_uav())  # the default on-disk cache, as `aeroservo rfa uav`
@@ -80,7 +80,7 @@ def uav_full_gafs():
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
 def test_uav_roger_four_lags_within_two_percent(uav, uav_full_gafs, sym: str) -> None:
-    from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
+    from aeroservo.ase.plants import fit_rfa, rfa_methods
 
     g = uav_full_gafs[sym]
     rfa = fit_rfa(g, rfa_methods(uav)["roger"], weights="unit")
@@ -93,7 +93,7 @@ def test_uav_roger_four_lags_within_two_percent(uav, uav_full_gafs, sym: str) ->
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
 def test_uav_minimum_state_eight_states_within_two_percent(uav, uav_full_gafs, sym: str) -> None:
-    from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
+    from aeroservo.ase.plants import fit_rfa, rfa_methods
 
     g = uav_full_gafs[sym]
     rfa = fit_rfa(g, rfa_methods(uav)["minimum_state"], weights="unit")
@@ -118,7 +118,7 @@ def test_uav_minimum_state_with_complex_pairs(uav, uav_full_gafs, sym: str) -> N
     1.45 % and 1.06 % with real roots; the pairs go to the upper magnitude bound at the least
     admissible damping, i.e. they stand in for terms above the fitted k, like the real
     roots' cluster)."""
-    from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
+    from aeroservo.ase.plants import fit_rfa, rfa_methods
     from aeroservo.rfa import MinimumState
 
     g = uav_full_gafs[sym]

@@ -11,16 +11,16 @@ from aeroservo.ase.aircraft import (
     Sensor,
     TrimControl,
 )
-from aeroservo.ase.aircraft_plants import (
+from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
+from aeroservo.ase.control_mode import control_mode_shape, modal_inertia_coupling
+from aeroservo.ase.plant import NodeOutput, aeroelastic_plant, dynamic_pressure
+from aeroservo.ase.plants import (
     AircraftPlants,
     aircraft_gafs,
     aircraft_plants,
     configurations,
     fit_rfa,
 )
-from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
-from aeroservo.ase.control_mode import control_mode_shape, modal_inertia_coupling
-from aeroservo.ase.plant import NodeOutput, aeroelastic_plant, dynamic_pressure
 from aeroservo.ase.statespace import StateSpaceModel
 
 __all__ = ["Actuator", "ActuatorPort", "Aircraft", "AircraftPlants", "GafSettings",

@@ -32,7 +32,7 @@ def gaf(
     k = omega L / V (L: reference length), the Mach number, the time taken and whether the
     AICs came from the on-disk cache ($AEROSERVO_CACHE_DIR or ~/.cache/aeroservo).
     """
-    from aeroservo.ase.aircraft_plants import aircraft_gafs
+    from aeroservo.ase.plants import aircraft_gafs
 
     ac = resolve_aircraft(model, "gaf")
     bases = {s: ac.plant_basis(s, n_modes) for s in SYMMETRIES}
@@ -91,7 +91,7 @@ def rfa(
     number of aerodynamic states; "plant fit error" is the same error of the relatively
     weighted fit the plants use (right low-k dynamics); with --sweep, the error for other
     numbers of lags."""
-    from aeroservo.ase.aircraft_plants import aircraft_gafs, fit_rfa, rfa_methods
+    from aeroservo.ase.plants import aircraft_gafs, fit_rfa, rfa_methods
     from aeroservo.rfa import MinimumState, Roger
 
     ac = resolve_aircraft(model, "rfa")

@@ -38,7 +38,7 @@ def flutter(
     import numpy as np
 
     from aeroservo.analysis.branches import structural_branches
-    from aeroservo.ase.aircraft_plants import aircraft_plants, configurations
+    from aeroservo.ase.plants import aircraft_plants, configurations
     from aeroservo.errors import ModelError
     from aeroservo.studies.flutter import flutter_study, pk_case
 

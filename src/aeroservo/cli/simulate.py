@@ -142,7 +142,7 @@ def _simulate_aircraft(aircraft, model: str, scenario: str | None, speed: float,
     aircraft (:mod:`aeroservo.studies.scenarios`)."""
     import math
 
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.errors import ModelError
     from aeroservo.studies.scenarios import SCENARIOS, maneuver_study, run_scenario
 

@@ -70,7 +70,7 @@ def _stage_modes(res: DemoResult, aircraft) -> None:
 
 
 def _stage_gafs(res: DemoResult, aircraft) -> dict:
-    from aeroservo.ase.aircraft_plants import aircraft_gafs
+    from aeroservo.ase.plants import aircraft_gafs
 
     gafs = aircraft_gafs(aircraft, cache=res.inputs["cache"])
     for sym, g in gafs.items():
@@ -86,7 +86,7 @@ def _stage_rfa(res: DemoResult, aircraft, holder: dict) -> None:
     """The fit quality of ``aeroservo rfa`` (without its sweep): unit-weighted fits' relative
     error and that of the relatively weighted fits the plants use. The Minimum-State plants
     of the trim and scenarios are built here and their fits reused."""
-    from aeroservo.ase.aircraft_plants import aircraft_plants, fit_rfa, rfa_methods
+    from aeroservo.ase.plants import aircraft_plants, fit_rfa, rfa_methods
     from aeroservo.plots import plot_gaf_fit
 
     plants = aircraft_plants(aircraft, rfa="minimum_state", cache=res.inputs["cache"])
@@ -121,7 +121,7 @@ def _pk_worker(conn, model: str, cache: str | None, speeds: list[float]) -> None
     import dataclasses
 
     from aeroservo._blas import single_thread_blas
-    from aeroservo.ase.aircraft_plants import aircraft_plants, configurations
+    from aeroservo.ase.plants import aircraft_plants, configurations
     from aeroservo.models.registry import resolve_model
     from aeroservo.studies.flutter import pk_case
 
@@ -181,7 +181,7 @@ def _stage_flutter(res: DemoResult, aircraft, holder: dict) -> None:
     """As ``aeroservo flutter uav --plot DIR``: state-space study and figures (the p-k check
     runs in a second process, started before the ``rfa`` stage and collected by ``pk``)."""
     from aeroservo.analysis.branches import structural_branches as _structural_branches
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.io.results import scenario_key
     from aeroservo.plots import plot_root_locus, plot_vg_vf
     from aeroservo.studies.flutter import flutter_study

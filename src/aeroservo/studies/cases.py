@@ -407,7 +407,7 @@ def case_plants(spec: CaseSpec):
     """The Minimum-State plants of the case's model (built once per process and model)."""
     key = _model_key(spec)
     if key not in _PLANTS:
-        from aeroservo.ase.aircraft_plants import aircraft_plants
+        from aeroservo.ase.plants import aircraft_plants
 
         if spec.model_file is None:
             from aeroservo.models.registry import resolve_model

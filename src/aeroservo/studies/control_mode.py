@@ -15,13 +15,13 @@ import numpy as np
 from aeroservo.aero.cache import AICCache
 from aeroservo.aero.gaf import generalized_aero_forces
 from aeroservo.ase.aircraft import Aircraft
-from aeroservo.ase.aircraft_plants import fit_rfa, rfa_methods
 from aeroservo.ase.control_mode import (
     control_mode_shape,
     frequency_response,
     modal_inertia_coupling,
 )
 from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
+from aeroservo.ase.plants import fit_rfa, rfa_methods
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.structure.model import StructuralModel
@@ -113,7 +113,7 @@ def compare_control_mode_direct_force(
     frequencies_hz : response frequencies (default 0.5-20 Hz by 0.1 Hz).
     k : reduced frequencies of the GAFs (both bases, the same AICs).
     rfa_method : the RFA method (default the aircraft's Roger fit: 4 optimized lags),
-        fitted with :func:`~aeroservo.ase.aircraft_plants.fit_rfa` for both bases.
+        fitted with :func:`~aeroservo.ase.plants.fit_rfa` for both bases.
     cache : AIC cache (see :func:`~aeroservo.aero.gaf.generalized_aero_forces`).
     density : air density (default the aircraft's).
     n_modes : FM modes of the half model.

@@ -1,10 +1,10 @@
 """Linear flutter study of an aircraft: root loci of every actuator configuration.
 
-Configurations (:func:`~aeroservo.ase.aircraft_plants.configurations`): every actuator
+Configurations (:func:`~aeroservo.ase.plants.configurations`): every actuator
 connected, every one disconnected, and each disconnected alone (when there are several); for
 each, the symmetric and antisymmetric half models and the asymmetric aircraft (Eq. 9), whose
 roots are the union of the halves' (checked). The plants are those of
-:class:`~aeroservo.ase.aircraft_plants.AircraftPlants`, fitted by Roger's method with
+:class:`~aeroservo.ase.plants.AircraftPlants`, fitted by Roger's method with
 optimized lags for flutter; :func:`pk_case` runs the same configuration by the p-k method on
 the tabulated GAFs as an independent check.
 """
@@ -19,7 +19,7 @@ import numpy as np
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.analysis.flutter import FlutterPoint, RootLocus, flutter_points, track_roots
-from aeroservo.ase.aircraft_plants import (
+from aeroservo.ase.plants import (
     AircraftPlants,
     Configuration,
     configurations,
@@ -116,7 +116,7 @@ def flutter_study(plants: AircraftPlants, speeds: Sequence[float] | None = None,
                   actuators: Sequence[Configuration] | None = None) -> list[FlutterCase]:
     """Root loci and flutter/divergence points of every configuration over ``speeds``
     (default 5-60 m/s, 1 m/s). ``actuators``: the configurations (default
-    :func:`~aeroservo.ase.aircraft_plants.configurations`: all connected, all disconnected,
+    :func:`~aeroservo.ase.plants.configurations`: all connected, all disconnected,
     each alone disconnected). Crossings whose reduced frequency exceeds the fitted range are
     reported apart: there the rational approximation extrapolates."""
     if actuators is None:

@@ -211,7 +211,7 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
 
     Parameters
     ----------
-    plants : :class:`~aeroservo.ase.aircraft_plants.AircraftPlants` with
+    plants : :class:`~aeroservo.ase.plants.AircraftPlants` with
         ``rfa="minimum_state"`` (the UAV's, built when None).
     gap_deg : the roll actuator's free-play half-gap, one for both sides or (right, left);
         unequal ones are trimmed on the asymmetric route (differential command balancing the
@@ -233,7 +233,7 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
     gap, gap_left = _study_gaps(gap_deg)
     cmd = math.radians(real_number("aileron_command_deg", aileron_command_deg))
     if plants is None:
-        from aeroservo.ase.aircraft_plants import aircraft_plants
+        from aeroservo.ase.plants import aircraft_plants
         from aeroservo.models import build_uav
 
         plants = aircraft_plants(build_uav(), rfa="minimum_state")

@@ -7,7 +7,7 @@ aileron rotation came out at -0.5 deg, i.e. a total aileron position of -1.0 deg
 trim of any aircraft is the modal statics of :mod:`aeroservo.analysis.trim` on the data the
 plants use: the fictitious-mass bases cleaned for every actuator's free-play stiffness
 (:meth:`Aircraft.plant_basis`, Eqs. 1-5) and their GAFs at k = 0
-(:func:`~aeroservo.ase.aircraft_plants.aircraft_gafs`: modes, the half model's kinematic trim
+(:func:`~aeroservo.ase.plants.aircraft_gafs`: modes, the half model's kinematic trim
 controls, the hinge-moment rows of its actuators). The unknowns are the rigid pitch attitude
 (the angle of attack), the elastic modes and the deflections of the trim controls (default:
 the aircraft's symmetric ones, e.g. an all-moving stabilizer); every actuator holds a fixed
@@ -133,7 +133,7 @@ class AircraftStatics:
 def _resolve(plants_or_aircraft):
     """(aircraft, plants or None) from AircraftPlants, an Aircraft or a built-in model name."""
     from aeroservo.ase.aircraft import Aircraft
-    from aeroservo.ase.aircraft_plants import AircraftPlants
+    from aeroservo.ase.plants import AircraftPlants
 
     if isinstance(plants_or_aircraft, str):
         from aeroservo.models.registry import get_model
@@ -149,7 +149,7 @@ def _resolve(plants_or_aircraft):
 
 def _data(aircraft, plants, cache, symmetries: Sequence[str]):
     """(bases, gafs) of the half models: the plants', or built (GAFs at k = 0 only)."""
-    from aeroservo.ase.aircraft_plants import aircraft_gafs
+    from aeroservo.ase.plants import aircraft_gafs
 
     if plants is not None:
         for s in symmetries:
@@ -312,7 +312,7 @@ def aircraft_statics(plants_or_aircraft, *, trim_controls: Sequence[str] | None 
 
     Parameters
     ----------
-    plants_or_aircraft : :class:`~aeroservo.ase.aircraft_plants.AircraftPlants` (their bases
+    plants_or_aircraft : :class:`~aeroservo.ase.plants.AircraftPlants` (their bases
         and GAFs, which must start at k = 0), an :class:`~aeroservo.ase.aircraft.Aircraft`
         (bases built, GAFs computed at k = 0 only) or a built-in model name.
     trim_controls : surfaces of the aircraft's kinematic trim controls that are trim unknowns
@@ -471,7 +471,7 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
 
     Parameters
     ----------
-    plants_or_aircraft : :class:`~aeroservo.ase.aircraft_plants.AircraftPlants` (their bases
+    plants_or_aircraft : :class:`~aeroservo.ase.plants.AircraftPlants` (their bases
         and GAFs at k = 0), an :class:`~aeroservo.ase.aircraft.Aircraft` (bases built, GAFs
         computed at k = 0 only) or a built-in model name.
     speed : true air speed (m/s).

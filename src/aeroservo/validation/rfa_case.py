@@ -65,10 +65,10 @@ def jones_coefficients() -> tuple[float, float]:
 def uav_error_sweep(gaf, methods: Mapping[str, object]) -> list[dict]:
     """Relative error (unit-weight fits, k = 0 exact) against the number of lags: the
     ``"minimum_state"`` and ``"roger"`` entries of ``methods`` (e.g.
-    :func:`~aeroservo.ase.aircraft_plants.rfa_methods`) with ``n_lags`` from ``MS_SWEEP``
+    :func:`~aeroservo.ase.plants.rfa_methods`) with ``n_lags`` from ``MS_SWEEP``
     and ``ROGER_SWEEP``, all other options as in the entries. One row per fit: method, lags,
     states, relative_error."""
-    from aeroservo.ase.aircraft_plants import fit_rfa
+    from aeroservo.ase.plants import fit_rfa
 
     rows = []
     for name, lags in (("minimum_state", MS_SWEEP), ("roger", ROGER_SWEEP)):
@@ -92,7 +92,7 @@ def states_needed(rows: list[dict], method: str, bound: float) -> tuple[float, s
 
 @register("rfa", "Theodorsen two-lag fit vs Jones; UAV Roger and Minimum-State fit errors")
 def rfa_case() -> list[ValidationResult]:
-    from aeroservo.ase.aircraft_plants import aircraft_gafs, fit_rfa, rfa_methods
+    from aeroservo.ase.plants import aircraft_gafs, fit_rfa, rfa_methods
     from aeroservo.models import build_uav
 
     a1, a2 = jones_coefficients()

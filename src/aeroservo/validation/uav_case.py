@@ -45,7 +45,7 @@ def asymmetric_union_error(plants, speeds=(10.0, 25.0, 40.0)) -> float:
                  "flutter, RFA vs p-k, asymmetric assembly")
 def uav_case() -> list[ValidationResult]:
     from aeroservo._blas import single_thread_blas
-    from aeroservo.ase.aircraft_plants import aircraft_plants
+    from aeroservo.ase.plants import aircraft_plants
     from aeroservo.models import build_uav
     from aeroservo.studies.flutter import flutter_study, pk_case
 
