@@ -30,7 +30,8 @@ def test_steady_lift_slope_of_the_wing(uav, tmp_path):
     aspect-ratio-10 wing computed directly from the pressure AIC (within 1 %: the grids
     differ), which lies below Helmbold's elliptic-wing estimate, as rectangular wings do."""
     wing = dataclasses.replace(uav.aero, panels=uav.aero.panels[:2], controls=(), name="wing")
-    splines = (BeamSpline("wing", ("wing inboard", "wing outboard"), uav.wing_nodes),)
+    wing_nodes = next(s.nodes for s in uav.splines if s.name == "wing")
+    splines = (BeamSpline("wing", ("wing inboard", "wing outboard"), wing_nodes),)
     model = uav.half("symmetric")
     from aeroservo.structure import rigid_body_vectors
 
@@ -39,7 +40,9 @@ def test_steady_lift_slope_of_the_wing(uav, tmp_path):
                        tuple(n.id for n in model.nodes))
     g = generalized_aero_forces(wing, splines, model, basis, "symmetric", mach=0.0, k=(0.0,),
                                 cache=AICCache(tmp_path))
-    p = uav.params
+    from aeroservo.models.uav import UAVParameters
+
+    p = UAVParameters()
     cla = g.Q[0, 0, 1].real / (p.semispan * p.chord)
     ar = 2 * p.semispan / p.chord
     from aeroservo.validation.aero_dlm import lift_curve_slope

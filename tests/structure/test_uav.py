@@ -64,7 +64,7 @@ def test_uav_design_targets(uav, uav_comparison):
     assert 3.5 <= nominal[0] <= 4.0  # first wing bending, nominal actuator
     # aileron rotation on the nominal actuator: the mode storing the largest fraction of its
     # strain energy in the actuator spring, k row^2 / omega^2
-    row = sym.nominal.direct.spring(uav.actuator).row[r:]
+    row = sym.nominal.direct.spring(uav.actuator("aileron").spring).row[r:]
     f_aileron = nominal[int(np.argmax(row**2 / sym.nominal.direct.eigenvalues[r:]))]
     assert 8.0 <= f_aileron <= 10.0, f_aileron  # measured 9.59 Hz (the paper's: 8.33 Hz)
     mp = mass_properties(uav.full())
@@ -116,7 +116,7 @@ def test_half_model_mass_is_half_the_aircraft(uav):
 
 
 def test_fm_results_are_bit_reproducible(uav):
-    a = uav.fm_basis("antisymmetric").modal_model({uav.actuator: 30.0})
-    b = uav.fm_basis("antisymmetric").modal_model({uav.actuator: 30.0})
+    a = uav.fm_basis("antisymmetric").modal_model({uav.actuator("aileron").spring: 30.0})
+    b = uav.fm_basis("antisymmetric").modal_model({uav.actuator("aileron").spring: 30.0})
     np.testing.assert_array_equal(a.shapes, b.shapes)
     np.testing.assert_array_equal(a.eigenvalues, b.eigenvalues)

@@ -54,14 +54,22 @@ TABLE1_BASES = (
 )
 
 
-def output_units(name: str) -> str:
-    """Units of a UAV maneuver output: aileron angles ``delta_*`` rad, roll rates
-    (``roll_rate``, ``p_ref``, ``p_cmd``) rad/s, hinge moments ``HM_*`` N m."""
+def output_units(name: str, units: Mapping[str, str] | None = None) -> str:
+    """Units of a maneuver output: ``units[name]`` when given (the model's sensors), else by
+    name: actuator rates ``delta_*_rate_*`` rad/s, angles ``delta_*`` rad, roll rates
+    (``roll_rate``, ``p_ref``, ``p_cmd``) rad/s, ``p_ref_rate`` rad/s^2, hinge moments
+    ``HM_*`` and ``M_*`` N m."""
+    if units is not None and name in units:
+        return units[name]
+    if name.startswith("delta") and "_rate" in name:
+        return "rad/s"
     if name.startswith("delta"):
         return "rad"
+    if name == "p_ref_rate":
+        return "rad/s^2"
     if name in ("roll_rate", "p_ref", "p_cmd"):
         return "rad/s"
-    if name.startswith("HM"):
+    if name.startswith(("HM_", "M_")):
         return "N m"
     raise ModelError(f"results: no units known for output {name!r}")
 
@@ -74,7 +82,8 @@ def scenario_key(name: str) -> str:
     return key
 
 
-def _time_histories(scenarios: Mapping[str, Any]) -> tuple[dict, dict]:
+def _time_histories(scenarios: Mapping[str, Any],
+                    units: Mapping[str, str] | None = None) -> tuple[dict, dict]:
     coords: dict = {}
     data: dict = {}
     for name, res in scenarios.items():
@@ -90,7 +99,8 @@ def _time_histories(scenarios: Mapping[str, Any]) -> tuple[dict, dict]:
             if y.shape != t.shape:
                 raise ModelError(f"results: scenario {name!r} output {out!r}: {y.shape[0]} "
                                  f"samples for {t.size} times")
-            data[f"{key}__{out}"] = (dim, y, {"units": output_units(out), "scenario": name,
+            data[f"{key}__{out}"] = (dim, y, {"units": output_units(out, units),
+                                             "scenario": name,
                                              "output": out,
                                              "long_name": f"{out}, scenario {name}"})
     return coords, data
@@ -255,12 +265,15 @@ def build_dataset(*, scenarios: Mapping[str, Any] | None = None,
                   table1: Mapping[str, Any] | None = None, trim=None,
                   lco: Sequence[Mapping[str, Any]] = (),
                   lco_sweep: Sequence[Mapping[str, Any]] = (),
-                  attrs: Mapping[str, Any] | None = None):
+                  attrs: Mapping[str, Any] | None = None,
+                  units: Mapping[str, str] | None = None):
     """The results :class:`xarray.Dataset` (layout in the module docstring).
 
     Parameters
     ----------
     scenarios : name -> SimulationResult (``t``, ``output_names``, ``result[name]``).
+    units : output name -> SI unit (e.g. the model's sensors); other outputs by
+        :func:`output_units`'s name rules.
     flutter_cases : FlutterCase objects; those with a root locus add locus variables, every
         one its flutter and divergence points.
     structural_branches : configuration key (``symmetry_actuator``) -> indices of the
@@ -278,7 +291,7 @@ def build_dataset(*, scenarios: Mapping[str, Any] | None = None,
     coords: dict = {}
     data: dict = {}
     if scenarios:
-        c, d = _time_histories(scenarios)
+        c, d = _time_histories(scenarios, units)
         coords.update(c)
         data.update(d)
     if flutter_cases:

@@ -259,7 +259,12 @@ def _stage_files(res: DemoResult) -> None:
         "n_modes": i["n_modes"], "aeroservo_version": i["aeroservo_version"],
         "date": i["date"],
     }
+    from aeroservo.studies.cases import signal_table
+
+    units = None if res.study is None else signal_table(res.study.plants.aircraft,
+                                                        res.study.actuator)[0]
     ds = build_dataset(scenarios={n: sr.result for n, sr in res.scenarios.items()},
+                       units=units,
                        flutter_cases=list(res.flutter_cases) + list(res.pk_cases),
                        structural_branches=res.structural, table1=res.table1,
                        trim=res.study.trim if res.study is not None else None,

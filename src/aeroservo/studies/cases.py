@@ -64,7 +64,7 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
     csv = true                  # write the time histories (default true)
 
 **Right and left free play.** Each actuator has its own half-gap. With different gaps the 1-g
-trim (:func:`~aeroservo.studies.trim.uav_trim`, asymmetric route) also solves for the
+trim (:func:`~aeroservo.studies.trim.trim_aircraft`, asymmetric route) also solves for the
 differential aileron command (right delta_cmd + delta_diff, left delta_cmd - delta_diff,
 what a roll-rate controller's integrator holds at zero roll rate) that balances the rolling
 moment; each aileron's free play is then shifted by its own trimmed deformation (Eq. 11). A
@@ -91,7 +91,8 @@ from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.io.atomic import write_text_atomic
 from aeroservo.io.toml import Reader, TomlSource
 
-__all__ = ["CaseSpec", "available_signals", "read_case", "run_case", "signal_unit"]
+__all__ = ["CaseSpec", "available_signals", "read_case", "run_case", "signal_table",
+           "signal_unit"]
 
 SCENARIOS = ("open-loop-step", "roll-step-linear", "roll-step-freeplay", "roll-maneuver")
 COMMAND_SIGNALS = ("p_cmd", "delta_cmd_anti")
@@ -105,7 +106,7 @@ MAX_SAMPLES = 5_000_000
 
 
 
-def _signal_table(aircraft, actuator: str) -> tuple[dict[str, str], tuple[str, ...]]:
+def signal_table(aircraft, actuator: str) -> tuple[dict[str, str], tuple[str, ...]]:
     """Every standard signal of a run on ``aircraft`` with free play on ``actuator``, with its
     unit, and the default selection."""
     a = aircraft.actuator(actuator)
@@ -131,7 +132,7 @@ def _signal_table(aircraft, actuator: str) -> tuple[dict[str, str], tuple[str, .
 
 def available_signals(aircraft, actuator: str, closed_loop: bool = True) -> tuple[str, ...]:
     """The signals a run can write (open loop: without the reference-model ones)."""
-    units, _ = _signal_table(aircraft, actuator)
+    units, _ = signal_table(aircraft, actuator)
     return tuple(s for s in units if closed_loop or s not in CLOSED_LOOP_ONLY)
 
 
@@ -361,7 +362,7 @@ def read_case(path: str | Path) -> CaseSpec:
     # [outputs]
     out = tab("outputs")
     r.keys(("outputs",), out, ("signals", "angles", "csv"))
-    units, default = _signal_table(aircraft, actuator)
+    units, default = signal_table(aircraft, actuator)
     available = available_signals(aircraft, actuator, closed)
     if "signals" in out:
         sigs = r.strings(("outputs", "signals"), out["signals"], min_length=1)
