@@ -68,8 +68,6 @@ KNOWN_VIOLATIONS: frozenset[str] = frozenset({
 
 #: import cycles (sorted module lists, joined by " <-> ") of code still being rewritten
 KNOWN_CYCLES: frozenset[str] = frozenset({
-    # dlm imports dlm_kernel, dlm_kernel imports dlm._neg_inverse (lazily)
-    "aeroservo.aero.dlm <-> aeroservo.aero.dlm_kernel",
 })
 
 
