@@ -10,7 +10,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from aeroservo.cli.app import MODEL_HELP, app, console, resolve_aircraft, write_text_atomic
+from aeroservo.cli.app import MODEL_HELP, app, console, resolve_aircraft
 
 #: the built-in typical section the simulate command runs (every other model: an aircraft)
 CONNER = "conner1997"
@@ -100,10 +100,10 @@ def simulate(
                 "cycles": a.cycles, "unit": units[name], "reason": a.reason}
 
     if out:
-        cols = [res.t] + [res[n] for n in DOFS]
-        lines = ["t_s,h_m,alpha_rad,beta_rad"]
-        lines += [",".join(repr(float(c[i])) for c in cols) for i in range(res.t.size)]
-        write_text_atomic(out, "\n".join(lines) + "\n")
+        from aeroservo.io.timeseries import write_time_series
+
+        write_time_series(out, res.t, {n: res[n] for n in DOFS},
+                          {"h": "m", "alpha": "rad", "beta": "rad"})
     if plot:
         from aeroservo.plots import plot_time_histories
 
@@ -172,15 +172,12 @@ def _simulate_aircraft(aircraft, model: str, scenario: str | None, speed: float,
     doc["simulation_s"] = seconds
     doc["setup_s"] = t_setup
     if out:
+        from aeroservo.io.timeseries import write_time_series
+        from aeroservo.studies.cases import signal_table
+
         names = list(res.output_names)
-        unit = {n: ("rad" if n.startswith("delta") else "rad/s" if n in ("p_ref", roll_rate)
-                    else "N m" if n.startswith("HM") else "-") for n in names}
-        header = ",".join(["t_s"] + [f"{n}_{unit[n].replace(' ', '').replace('/', 'per')}"
-                                     for n in names])
-        cols = [res.t] + [res[n] for n in names]
-        lines = [header] + [",".join(repr(float(c[i])) for c in cols)
-                            for i in range(res.t.size)]
-        write_text_atomic(out, "\n".join(lines) + "\n")
+        units, _ = signal_table(sr.study.plants.aircraft, sr.study.actuator)
+        write_time_series(out, res.t, {n: res[n] for n in names}, units)
     if plot:
         from aeroservo.plots import plot_maneuver
 
