@@ -5,7 +5,7 @@ half of them):
 
 ``uav_both_halves_12k``
     The example UAV at its GAF Mach number and 12 reduced frequencies (k = 0 ... 3).
-    ``aeroservo_s``: :func:`aeroservo.aero.dlm.half_model_qjj` with
+    ``aeroservo_s``: :func:`aeroservo.aero.dlm_half.half_model_qjj` with
     ``implementation="aeroservo"``, the symmetric and the antisymmetric Qjj at all k (kernel
     pass + inversions, one BLAS thread as in the GAFs), best of ``--repeat``.
     ``baseline_s``: PanelAero's ``DLM.calc_Qjj`` on the full-span grid at the same k (the
@@ -50,9 +50,9 @@ from aeroservo.aero.cache import AICCache
 from aeroservo.aero.dlm import (
     _calling_panelaero,
     _panelaero,
-    half_model_qjj,
     reduced_to_dimensional,
 )
+from aeroservo.aero.dlm_half import half_model_qjj
 from aeroservo.aero.gaf import DEFAULT_METHOD, cached_half_model_aic, generalized_aero_forces
 from aeroservo.aero.geometry import AeroModel, BoxGrid, MacroPanel
 from aeroservo.models import build_uav

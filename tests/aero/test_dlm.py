@@ -13,11 +13,9 @@ import pytest
 
 from aeroservo.aero.dlm import (
     DoubletLattice,
-    HalfModelAIC,
-    full_span_qjj,
-    half_model_qjj,
     reduced_to_dimensional,
 )
+from aeroservo.aero.dlm_half import HalfModelAIC, full_span_qjj, half_model_qjj
 from aeroservo.aero.geometry import AeroModel, MacroPanel
 from aeroservo.errors import ModelError
 from aeroservo.validation.aero_dlm import (
@@ -238,8 +236,11 @@ def test_no_global_state_change_in_fresh_process():
         from aeroservo.validation.aero_dlm import rectangular_wing
         assert "panelaero.DLM" not in sys.modules, "panelaero imported eagerly"
         grid = rectangular_wing(4, 3, 2).grid()
-        dlm.DoubletLattice().aic(grid, 0.5, 1.0)
-        dlm.half_model_qjj(grid, 0.3, [0.0, 0.4], 0.5)
+        dlm.DoubletLattice().aic(grid, 0.5, 1.0)  # the compiled kernel: no PanelAero
+        assert "panelaero.DLM" not in sys.modules, "panelaero imported by the default kernel"
+        dlm.DoubletLattice().aic(grid, 0.5, 1.0, implementation="panelaero")
+        from aeroservo.aero.dlm_half import half_model_qjj
+        half_model_qjj(grid, 0.3, [0.0, 0.4], 0.5, implementation="panelaero")
         assert "panelaero.DLM" in sys.modules
         assert np.geterr() == before, (np.geterr(), before)
         assert logging.getLogger().handlers == [], logging.getLogger().handlers

@@ -25,6 +25,15 @@ with the conventions
 vortices on the 1/4-chord lines) and the oscillatory doublet-lattice increment
 (``DLM.calc_Ajj``, which excludes the steady kernel).
 
+Implementations
+---------------
+The functions that compute A take ``implementation="aeroservo"`` (the default) or
+``"panelaero"``; left at None, the environment variable ``AEROSERVO_DLM`` decides
+(:func:`aeroservo.aero.dlm_kernel.resolve_implementation`). ``"panelaero"`` calls PanelAero
+as described here; ``"aeroservo"`` evaluates the same formulation with the compiled kernel of
+:mod:`aeroservo.aero.dlm_kernel` (all k of one Mach number in one pass, half models
+directly; equal to PanelAero to round-off, about 1e-14 relative).
+
 Reduced frequency
 -----------------
 The project's reduced frequency is :math:`k = \\omega L / V` with L the model's reference
@@ -65,7 +74,6 @@ from __future__ import annotations
 import logging
 import math
 import threading
-import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -73,19 +81,14 @@ from types import ModuleType
 from typing import Literal
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from aeroservo.aero import dlm_kernel
+from aeroservo.aero.dlm_kernel import neg_inverse, resolve_implementation
 from aeroservo.aero.geometry import BoxGrid
 from aeroservo.errors import ModelError, SolverError
 
-__all__ = [
-    "DoubletLattice",
-    "HalfModelAIC",
-    "full_span_qjj",
-    "half_model_qjj",
-    "reduced_to_dimensional",
-]
+__all__ = ["DoubletLattice", "reduced_to_dimensional"]
 
 _LOG = logging.getLogger(__name__)
 
@@ -347,7 +350,8 @@ class DoubletLattice:
         _check_trailing_legs(grid)
         return m, kk
 
-    def aic(self, grid: BoxGrid, mach: float, k: float) -> ComplexArray:
+    def aic(self, grid: BoxGrid, mach: float, k: float, *,
+            implementation: str | None = None) -> ComplexArray:
         """Normalwash influence matrix A of the boxes of ``grid`` (:math:`Q_{jj} = -A^{-1}`).
 
         .. math::
@@ -365,6 +369,8 @@ class DoubletLattice:
         k : float
             **PanelAero's dimensional frequency** :math:`\\bar k = \\omega / V` in 1/m (not the
             reduced frequency; see :func:`reduced_to_dimensional`), >= 0.
+        implementation : {"aeroservo", "panelaero"}, optional
+            Default: ``$AEROSERVO_DLM``, else ``"aeroservo"`` (module docstring).
 
         Returns
         -------
@@ -379,12 +385,15 @@ class DoubletLattice:
             If PanelAero returns non-finite values.
         """
         m, kk = self._check(grid, mach, k)
+        if resolve_implementation(implementation) == "aeroservo":
+            return dlm_kernel.aic(grid, m, [kk], self.method)[0]
         a = self._steady(grid, m).astype(np.complex128)
         if kk > 0.0:
             a = a + self._oscillatory(grid, m, kk)
         return a
 
-    def qjj(self, grid: BoxGrid, mach: float, k: float) -> ComplexArray:
+    def qjj(self, grid: BoxGrid, mach: float, k: float, *,
+            implementation: str | None = None) -> ComplexArray:
         """Pressure-jump AIC :math:`Q_{jj} = -A^{-1}` of ``grid`` (``dcp = Qjj @ (w/V)``).
 
         Parameters are those of :meth:`aic` (``k`` is ω/V in 1/m).
@@ -393,253 +402,9 @@ class DoubletLattice:
         -------
         ndarray of complex, shape (n, n)
         """
-        return _neg_inverse(self.aic(grid, mach, k), "Qjj")
-
-
-def _neg_inverse(a: np.ndarray, name: str) -> ComplexArray:
-    """:math:`-A^{-1}` by an LU factorization (raises SolverError if A is singular)."""
-    n = a.shape[0]
-    if n == 0:
-        return np.zeros((0, 0), dtype=np.complex128)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
-            lu = scipy.linalg.lu_factor(a, check_finite=False)
-        if np.any(np.diag(lu[0]) == 0.0):
-            raise np.linalg.LinAlgError("exactly singular")
-        q = scipy.linalg.lu_solve(lu, -np.eye(n, dtype=a.dtype), check_finite=False)
-    except (np.linalg.LinAlgError, scipy.linalg.LinAlgWarning, ValueError) as exc:
-        raise SolverError(f"{name}: the influence matrix is singular ({exc})") from exc
-    return _check_finite(name, np.asarray(q, dtype=np.complex128))
+        return neg_inverse(self.aic(grid, mach, k, implementation=implementation), "Qjj")
 
 
 # --------------------------------------------------------------------------------------------
 # Symmetric half models
 # --------------------------------------------------------------------------------------------
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, copy=True)
-    a.setflags(write=False)
-    return a
-
-
-@dataclass(frozen=True, eq=False)
-class HalfModelAIC:
-    """Symmetric and antisymmetric pressure AICs of a half model at a list of frequencies.
-
-    Attributes
-    ----------
-    k : ndarray, shape (n_k,)
-        Reduced frequencies :math:`k = \\omega L / V`, strictly increasing.
-    reference_length : float
-        L, m.
-    mach : float
-        Mach number.
-    symmetric, antisymmetric : ndarray of complex, shape (n_k, n, n)
-        :math:`Q_{jj}` of the half model for symmetric and antisymmetric motion, indexed like
-        the boxes of the half-model grid: ``dcp = Q[i] @ (w/V)`` at ``k[i]`` (conventions in
-        the module docstring). In the symmetric case the rows and columns of the boxes in the
-        plane y = 0 are zero (they carry no load and see no normalwash).
-    box_weight : ndarray, shape (n,)
-        Weight :math:`\\mu_j` of each box in half-model generalized forces,
-        :math:`Q_{hh}[i, l] = \\sum_j \\mu_j S_j\\, (N_j \\cdot \\phi_i(x_j))\\,
-        \\Delta c_{p,j}^{(l)}`: 1 for boxes of the right half, 1/2 for boxes in the plane
-        y = 0 (the half model carries half of a plane surface's load); x_j is the load point.
-    side : ndarray of int, shape (n,)
-        The half-model grid's ``side`` flags (+1 or 0).
-    method : DoubletLattice
-        The method used.
-    """
-
-    k: FloatArray
-    reference_length: float
-    mach: float
-    symmetric: ComplexArray
-    antisymmetric: ComplexArray
-    box_weight: FloatArray
-    side: NDArray[np.int_]
-    method: DoubletLattice = DoubletLattice()
-
-    def __post_init__(self) -> None:
-        k = np.asarray(self.k, dtype=np.float64)
-        n = np.asarray(self.box_weight).shape[0]
-        for name in ("symmetric", "antisymmetric"):
-            q = np.asarray(getattr(self, name))
-            if q.shape != (k.size, n, n):
-                raise ModelError(
-                    f"HalfModelAIC.{name}: expected shape {(k.size, n, n)}, got {q.shape}"
-                )
-            object.__setattr__(self, name, _frozen(q.astype(np.complex128)))
-        object.__setattr__(self, "k", _frozen(k))
-        object.__setattr__(self, "box_weight", _frozen(np.asarray(self.box_weight, float)))
-        object.__setattr__(self, "side", _frozen(np.asarray(self.side)))
-
-    @property
-    def k_dimensional(self) -> FloatArray:
-        """PanelAero's frequencies :math:`\\omega / V = k / L`, 1/m."""
-        return np.asarray(reduced_to_dimensional(self.k, self.reference_length))
-
-    def qjj(self, symmetry: Literal["symmetric", "antisymmetric"]) -> ComplexArray:
-        """``symmetric`` or ``antisymmetric`` by name."""
-        if symmetry == "symmetric":
-            return self.symmetric
-        if symmetry == "antisymmetric":
-            return self.antisymmetric
-        raise ModelError(
-            f"symmetry: expected 'symmetric' or 'antisymmetric', got {symmetry!r}"
-        )
-
-
-def _reduce(
-    a: np.ndarray, i_r: np.ndarray, i_p: np.ndarray, i_l: np.ndarray, n: int
-) -> tuple[ComplexArray, ComplexArray]:
-    """Symmetric and antisymmetric half-model Qjj (n x n) from the full-span A."""
-    a_rr = a[np.ix_(i_r, i_r)]
-    a_rl = a[np.ix_(i_r, i_l)]
-    q_sym = np.zeros((n, n), dtype=np.complex128)
-    q_sym[np.ix_(i_r, i_r)] = _neg_inverse(a_rr + a_rl, "symmetric Qjj")
-    red = np.block([
-        [a_rr - a_rl, a[np.ix_(i_r, i_p)]],
-        [a[np.ix_(i_p, i_r)] - a[np.ix_(i_p, i_l)], a[np.ix_(i_p, i_p)]],
-    ])
-    idx = np.concatenate([i_r, i_p])
-    q_anti = np.zeros((n, n), dtype=np.complex128)
-    q_anti[np.ix_(idx, idx)] = _neg_inverse(red, "antisymmetric Qjj")
-    return q_sym, q_anti
-
-
-def half_model_qjj(
-    grid: BoxGrid,
-    mach: float,
-    k_reduced: Sequence[float] | ArrayLike,
-    reference_length: float,
-    *,
-    method: DoubletLattice = DoubletLattice(),
-) -> HalfModelAIC:
-    """Symmetric and antisymmetric :math:`Q_{jj}` of a half model, one full-span AIC per k.
-
-    For each k the influence matrix A (:meth:`DoubletLattice.aic`) of ``grid.full_span()`` is
-    computed once (its steady part once per call) and reduced for both symmetry cases. With
-    R the boxes of the right half (side +1), P those in the plane y = 0 (side 0) and L the
-    mirror images of R (same order; mirrored corners run left to right, so a mirrored normal
-    is :math:`(N_x, -N_y, N_z)`), a motion symmetric (s = +1) or antisymmetric (s = -1) about
-    y = 0 has :math:`w_L = s\\, w_R` and :math:`\\Delta c_{p,L} = s\\, \\Delta c_{p,R}`; plane
-    boxes (normal along ±y, mapped to its opposite by the mirror) have
-    :math:`w_P = \\Delta c_{p,P} = 0` when s = +1. Then, with ``w/V = -A dcp``,
-
-    .. math::
-
-        Q_{sym} = -(A_{RR} + A_{RL})^{-1} \\text{ on R (zero on P)}, \\qquad
-        Q_{anti} = -\\begin{bmatrix} A_{RR} - A_{RL} & A_{RP} \\\\
-                                     A_{PR} - A_{PL} & A_{PP} \\end{bmatrix}^{-1}
-        \\text{ on (R, P)}.
-
-    Parameters
-    ----------
-    grid : BoxGrid
-        Half model: boxes of the right half (side +1) and of the plane y = 0 (side 0) only.
-    mach : float
-        Mach number, 0 <= M < 1.
-    k_reduced : sequence of float
-        Reduced frequencies :math:`k = \\omega L / V`, finite, >= 0, strictly increasing.
-    reference_length : float
-        L of the reduced frequency, m.
-    method : DoubletLattice
-        The doublet-lattice variant.
-
-    Returns
-    -------
-    HalfModelAIC
-
-    Raises
-    ------
-    ModelError
-        Left-half boxes in ``grid``, bad Mach number, bad k list or reference length.
-    SolverError
-        Non-finite PanelAero results or a singular reduced AIC.
-    """
-    if not isinstance(grid, BoxGrid):
-        raise ModelError(f"grid: expected a BoxGrid, got {type(grid).__name__}")
-    if not isinstance(method, DoubletLattice):
-        raise ModelError(f"method: expected a DoubletLattice, got {type(method).__name__}")
-    side = np.asarray(grid.side)
-    left = np.flatnonzero(side == -1)
-    if left.size:
-        raise ModelError(
-            f"half_model_qjj: grid has {left.size} boxes of the left half (side -1, first: box "
-            f"{int(left[0])}); pass the half model (right half and plane y = 0 boxes), the "
-            "mirror image is added here"
-        )
-    odd = np.flatnonzero((side != 1) & (side != 0))
-    if odd.size:
-        raise ModelError(f"grid.side[{int(odd[0])}] = {side[odd[0]]}: expected +1 or 0")
-    m = _check_mach(mach)
-    k = _k_list(k_reduced)
-    length = _check_length("reference_length", reference_length)
-    k_dim = np.asarray(reduced_to_dimensional(k, length))
-
-    n = grid.n
-    full = grid.full_span()
-    i_r = np.flatnonzero(side == 1)
-    i_p = np.flatnonzero(side == 0)
-    i_l = n + np.arange(i_r.size)
-    method._check(full, m, float(k_dim[-1]))
-    steady = method._steady(full, m)
-
-    q_sym = np.zeros((k.size, n, n), dtype=np.complex128)
-    q_anti = np.zeros((k.size, n, n), dtype=np.complex128)
-    for i, kd in enumerate(k_dim):
-        a = steady.astype(np.complex128)
-        if kd > 0.0:
-            a += method._oscillatory(full, m, float(kd))
-        q_sym[i], q_anti[i] = _reduce(a, i_r, i_p, i_l, n)
-        _LOG.debug("half-model AIC: %d boxes (%d full span), M = %g, k = %g",
-                   n, full.n, m, k[i])
-    weight = np.where(side == 1, 1.0, 0.5)
-    return HalfModelAIC(k, length, m, q_sym, q_anti, weight, side.copy(), method)
-
-
-def full_span_qjj(
-    grid_full: BoxGrid,
-    mach: float,
-    k_reduced: Sequence[float] | ArrayLike,
-    reference_length: float,
-    *,
-    method: DoubletLattice = DoubletLattice(),
-) -> ComplexArray:
-    """:math:`Q_{jj} = -A^{-1}` of a grid used as given (no symmetry), at reduced frequencies.
-
-    Parameters
-    ----------
-    grid_full : BoxGrid
-        All boxes (e.g. ``half_grid.full_span()``).
-    mach : float
-        Mach number, 0 <= M < 1.
-    k_reduced : sequence of float
-        Reduced frequencies :math:`k = \\omega L / V`, finite, >= 0, strictly increasing.
-    reference_length : float
-        L, m.
-    method : DoubletLattice
-        The doublet-lattice variant.
-
-    Returns
-    -------
-    ndarray of complex, shape (n_k, n, n)
-    """
-    if not isinstance(grid_full, BoxGrid):
-        raise ModelError(f"grid_full: expected a BoxGrid, got {type(grid_full).__name__}")
-    if not isinstance(method, DoubletLattice):
-        raise ModelError(f"method: expected a DoubletLattice, got {type(method).__name__}")
-    m = _check_mach(mach)
-    k = _k_list(k_reduced)
-    k_dim = np.asarray(reduced_to_dimensional(k, reference_length))
-    method._check(grid_full, m, float(k_dim[-1]))
-    steady = method._steady(grid_full, m)
-    out = np.zeros((k.size, grid_full.n, grid_full.n), dtype=np.complex128)
-    for i, kd in enumerate(k_dim):
-        a = steady.astype(np.complex128)
-        if kd > 0.0:
-            a += method._oscillatory(grid_full, m, float(kd))
-        out[i] = _neg_inverse(a, "Qjj")
-    return out

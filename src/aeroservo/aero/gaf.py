@@ -33,7 +33,9 @@ import numpy as np
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.aero.cache import AICCache, default_cache, hash_arrays
-from aeroservo.aero.dlm import DoubletLattice, HalfModelAIC, full_span_qjj, half_model_qjj
+from aeroservo.aero.dlm import DoubletLattice
+from aeroservo.aero.dlm_half import HalfModelAIC, full_span_qjj, half_model_qjj
+from aeroservo.aero.dlm_kernel import Progress, implementation_tag, resolve_implementation
 from aeroservo.aero.geometry import AeroModel, BoxGrid
 from aeroservo.aero.spline import BeamSpline, SurfaceSpline, spline_matrices
 from aeroservo.errors import ModelError
@@ -130,11 +132,18 @@ def cached_half_model_aic(
     reference_length: float,
     method: DoubletLattice,
     cache: AICCache | None,
+    *,
+    implementation: str | None = None,
+    progress: Progress | None = None,
 ) -> tuple[HalfModelAIC, bool]:
-    """:func:`~aeroservo.aero.dlm.half_model_qjj`, through the on-disk cache. Returns the
-    AICs and whether they came from the cache."""
+    """:func:`~aeroservo.aero.dlm_half.half_model_qjj`, through the on-disk cache. Returns the
+    AICs and whether they came from the cache. The key includes the DLM implementation and
+    its version (``implementation``, default ``$AEROSERVO_DLM`` or ``"aeroservo"``);
+    ``progress(done, total)`` follows the reduced frequencies of a computation (not called
+    on a cache hit)."""
+    implementation = resolve_implementation(implementation)
     key = hash_arrays(grid.corners, grid.side, float(mach), np.asarray(k, float),
-                      float(reference_length), method)
+                      float(reference_length), method, implementation_tag(implementation))
     array_fields = ("k", "symmetric", "antisymmetric", "box_weight", "side")
     if cache is not None:
         hit = cache.load(key)
@@ -145,7 +154,8 @@ def cached_half_model_aic(
                 mach=float(hit["mach"]),
                 method=method,
             ), True
-    aic = half_model_qjj(grid, mach, k, reference_length, method=method)
+    aic = half_model_qjj(grid, mach, k, reference_length, method=method,
+                         implementation=implementation, progress=progress)
     if cache is not None:
         cache.save(key, reference_length=np.array(aic.reference_length),
                    mach=np.array(aic.mach), **{f: getattr(aic, f) for f in array_fields})
