@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from aeroservo.aero.dlm import DoubletLattice, full_span_qjj, half_model_qjj
+from aeroservo.aero.dlm import DoubletLattice
+from aeroservo.aero.dlm_half import full_span_qjj, half_model_qjj
 from aeroservo.aero.geometry import AeroModel, BoxGrid, MacroPanel
 from aeroservo.aero.theodorsen import section_matrix
 from aeroservo.errors import ModelError
@@ -115,8 +116,8 @@ def lift_curve_slope(
     """Steady lift-curve slope :math:`C_{L\\alpha}` (1/rad) of a flat rectangular wing.
 
     With ``w/V = alpha = 1`` on every box, :math:`C_L = \\sum S_j \\Delta c_{p,j} / S`, from the
-    symmetric half-model AIC at k = 0 (:func:`~aeroservo.aero.dlm.half_model_qjj`), or, if
-    ``full_span``, from the AIC of the full span (:func:`~aeroservo.aero.dlm.full_span_qjj`).
+    symmetric half-model AIC at k = 0 (:func:`~aeroservo.aero.dlm_half.half_model_qjj`), or, if
+    ``full_span``, from the AIC of the full span (:func:`~aeroservo.aero.dlm_half.full_span_qjj`).
 
     Parameters
     ----------
@@ -229,7 +230,7 @@ def strip_comparison(case: StripCase = STRIP_CASE) -> StripComparison:
     """Loads on the mid-span strip of an oscillating rectangular wing versus Theodorsen.
 
     The half model (:func:`rectangular_wing`, chord 1 m, b = 0.5 m) is solved with the
-    symmetric reduction (:func:`~aeroservo.aero.dlm.half_model_qjj`, reference length b) for
+    symmetric reduction (:func:`~aeroservo.aero.dlm_half.half_model_qjj`, reference length b) for
     the normalwash of :func:`rigid_section_normalwash`. The strip next to y = 0 (the full
     wing's mid-span) gives, per unit span and unit dynamic pressure,
 
