@@ -176,6 +176,7 @@ def generalized_aero_forces(
     method: DoubletLattice | None = None,
     cache: AICCache | str | None = "default",
     aic: HalfModelAIC | None = None,
+    progress: Progress | None = None,
 ) -> GAF:
     """Generalized aerodynamic forces of ``basis`` for one half model.
 
@@ -193,6 +194,8 @@ def generalized_aero_forces(
     cache : AIC cache (default: :func:`~aeroservo.aero.cache.default_cache`; None: off).
     method : the doublet-lattice variant (default :data:`DEFAULT_METHOD`).
     aic : precomputed half-model AICs (skips the cache and the DLM).
+    progress : ``progress(done, total)`` over the reduced frequencies while the AICs are
+        computed (not called when they come from the cache), e.g. for a progress bar.
     """
     # one BLAS thread: threaded LAPACK changes the last bits of the AICs with the machine's
     # load, and they are cached on disk (same inputs, same bits, cold or warm)
@@ -200,11 +203,12 @@ def generalized_aero_forces(
         return _generalized_aero_forces(
             aero, splines, model, basis, symmetry, mach=mach, k=k,
             control_columns=control_columns, hinge_moment_rows=hinge_moment_rows,
-            method=method, cache=cache, aic=aic)
+            method=method, cache=cache, aic=aic, progress=progress)
 
 
 def _generalized_aero_forces(aero, splines, model, basis, symmetry, *, mach, k,
-                             control_columns, hinge_moment_rows, method, cache, aic) -> GAF:
+                             control_columns, hinge_moment_rows, method, cache, aic,
+                             progress) -> GAF:
     expected = ("symmetric", "antisymmetric") if aero.half else ("full",)
     if symmetry not in expected:
         raise ModelError(f"symmetry {symmetry!r}: expected one of {expected} for "
@@ -219,12 +223,13 @@ def _generalized_aero_forces(aero, splines, model, basis, symmetry, *, mach, k,
     cache_obj = default_cache() if cache == "default" else cache
     hit = False
     if symmetry == "full":
-        qjj = full_span_qjj(grid, mach, k_arr, aero.reference_length, method=method)
+        qjj = full_span_qjj(grid, mach, k_arr, aero.reference_length, method=method,
+                            progress=progress)
         weight = np.ones(grid.n)
     else:
         if aic is None:
             aic, hit = cached_half_model_aic(grid, mach, k_arr, aero.reference_length, method,
-                                             cache_obj)
+                                             cache_obj, progress=progress)
         elif not np.array_equal(aic.k, k_arr) or aic.mach != mach:
             raise ModelError("GAF: the precomputed AICs are for other k or Mach values")
         qjj = aic.symmetric if symmetry == "symmetric" else aic.antisymmetric

@@ -18,7 +18,8 @@ Minimum-State method for compact simulation plants (``"minimum_state"``).
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
+import functools
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -80,9 +81,13 @@ def fit_rfa(gaf: GAF, method, weights: str = "relative", *, floor: float = 0.2) 
 
 def aircraft_gafs(aircraft: Aircraft, *, bases: Mapping[str, ModalBasis] | None = None,
                   k: Sequence[float] | None = None, cache="default",
-                  symmetries: Sequence[str] = SYMMETRIES) -> dict[str, GAF]:
+                  symmetries: Sequence[str] = SYMMETRIES,
+                  progress: Callable[[str, int, int], None] | None = None
+                  ) -> dict[str, GAF]:
     """GAFs of the plant bases, per half model: columns the modes and the half's kinematic
-    trim controls, rows the modes and the hinge moments of the actuators moving in it."""
+    trim controls, rows the modes and the hinge moments of the actuators moving in it.
+    ``progress(symmetry, done, total)`` follows the reduced frequencies of AICs being
+    computed (not called for cached ones)."""
     out = {}
     for sym in symmetries:
         model = aircraft.half(sym, "free_play")
@@ -91,7 +96,8 @@ def aircraft_gafs(aircraft: Aircraft, *, bases: Mapping[str, ModalBasis] | None 
             aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
             k=aircraft.gaf.reduced_frequencies if k is None else k,
             control_columns=aircraft.trim_columns(sym),
-            hinge_moment_rows=aircraft.hinge_moment_rows(sym), cache=cache)
+            hinge_moment_rows=aircraft.hinge_moment_rows(sym), cache=cache,
+            progress=None if progress is None else functools.partial(progress, sym))
     return out
 
 

@@ -18,6 +18,28 @@ SYMMETRIES = ("symmetric", "antisymmetric")
 _RIGID_HZ = 1e-3
 
 
+def _gafs_with_progress(aircraft_gafs, ac, bases, cache) -> dict:
+    """``aircraft_gafs`` with a progress bar on stderr over the reduced frequencies of AICs
+    being computed (a terminal only; nothing for cached AICs or when output is redirected)."""
+    import sys
+
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    with Progress(TextColumn("AICs, {task.description} half model"), BarColumn(),
+                  TextColumn("{task.completed}/{task.total} k"), TimeRemainingColumn(),
+                  console=Console(stderr=True), transient=True,
+                  disable=not sys.stderr.isatty()) as bar:
+        tasks: dict = {}
+
+        def progress(sym: str, done: int, total: int) -> None:
+            if sym not in tasks:
+                tasks[sym] = bar.add_task(sym, total=total)
+            bar.update(tasks[sym], completed=done)
+
+        return aircraft_gafs(ac, bases=bases, cache=cache, progress=progress)
+
+
 @app.command()
 def gaf(
     model: Annotated[str, typer.Argument(help=MODEL_HELP)] = "uav",
@@ -26,7 +48,7 @@ def gaf(
     no_cache: Annotated[bool, typer.Option("--no-cache", help="recompute the AICs")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
 ) -> None:
-    """Generalized aerodynamic forces Q(ik) of both half models (doublet lattice, PanelAero).
+    """Generalized aerodynamic forces Q(ik) of both half models (doublet lattice).
 
     Prints boxes, modes, control columns and hinge-moment rows, the reduced frequencies
     k = omega L / V (L: reference length), the Mach number, the time taken and whether the
@@ -36,7 +58,7 @@ def gaf(
 
     ac = resolve_aircraft(model, "gaf")
     bases = {s: ac.plant_basis(s, n_modes) for s in SYMMETRIES}
-    gafs = aircraft_gafs(ac, bases=bases, cache=None if no_cache else "default")
+    gafs = _gafs_with_progress(aircraft_gafs, ac, bases, None if no_cache else "default")
     rows = []
     for sym, g in gafs.items():
         rows.append({
