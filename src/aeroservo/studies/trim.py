@@ -375,6 +375,12 @@ def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll
     controls = tuple(t.surface for t in chosen)
     sym_controls = [t.surface for t in chosen if t.symmetry == "symmetric"]
     anti_controls = [t.surface for t in chosen if t.symmetry == "antisymmetric"]
+    if not sym_controls and pitch is None:
+        candidates = [a.name for a in aircraft.actuators_in("symmetric")]
+        raise ModelError(f"trim: aircraft {aircraft.name!r} has no symmetric kinematic trim "
+                         "control to balance the pitching moment: name the actuator whose "
+                         "command trims it (pitch_actuator, aeroservo trim --pitch-actuator, "
+                         f"case files [trim] pitch_actuator), one of {candidates}")
     L = float(gafs["symmetric"].reference_length)
     bs = bases["symmetric"]
     ks, qs, gs, rs, phis, hs = _half(aircraft, bs, gafs["symmetric"], "symmetric", cg,
