@@ -27,7 +27,8 @@ import numpy as np
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.aero.gaf import GAF, generalized_aero_forces
-from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft, node_outputs
+from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft
+from aeroservo.ase.aircraft import node_outputs as sensor_outputs
 from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
 from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
 from aeroservo.ase.statespace import StateSpaceModel
@@ -226,7 +227,7 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind = "flutter",
         bases = {s: aircraft.plant_basis(s) for s in SYMMETRIES}
         gafs = aircraft_gafs(aircraft, bases=bases, k=kk, cache=cache)
         if node_outputs is None:
-            node_outputs = node_outputs_of(aircraft)
+            node_outputs = sensor_outputs(aircraft)
         rfas = {s: fit_rfa(g, methods[rfa], floor=aircraft.rfa.weight_floor)
                 for s, g in gafs.items()}
     return AircraftPlants(
@@ -235,5 +236,3 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind = "flutter",
         damping=aircraft.gaf.damping if damping is None else float(damping),
         node_outputs=tuple(node_outputs))
 
-
-node_outputs_of = node_outputs
