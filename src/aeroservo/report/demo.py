@@ -300,15 +300,14 @@ def run_demo(out_dir: str | Path = "aeroservo-demo", *, speed: float = 25.0,
               "aeroservo_version": __version__,
               "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
     res = DemoResult(out_dir=out, inputs=inputs)
-    uav = aircraft
     holder: dict = {}
     steps = {
-        "modes": lambda: _stage_modes(res, uav),
-        "gafs": lambda: _stage_gafs(res, uav),
+        "modes": lambda: _stage_modes(res, aircraft),
+        "gafs": lambda: _stage_gafs(res, aircraft),
         # the p-k check starts once the GAFs are on disk, overlapping the next stages
         "rfa": lambda: (holder.__setitem__("pk", _PkCheck(model, cache, _flutter_speeds())),
-                        _stage_rfa(res, uav, holder)),
-        "flutter": lambda: _stage_flutter(res, uav, holder),
+                        _stage_rfa(res, aircraft, holder)),
+        "flutter": lambda: _stage_flutter(res, aircraft, holder),
         "trim": lambda: _stage_trim(res, holder),
         "scenarios": lambda: _stage_scenarios(res),
         "pk": lambda: setattr(res, "pk_cases", holder.pop("pk").result()),

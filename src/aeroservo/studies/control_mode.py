@@ -106,7 +106,7 @@ def compare_control_mode_direct_force(
 
     Parameters
     ----------
-    aircraft : the aircraft (e.g. :func:`~aeroservo.models.uav.build_uav`).
+    aircraft : the aircraft (e.g. :func:`~aeroservo.models.aircraft.build_uav`).
     symmetry : half model, ``"symmetric"`` or ``"antisymmetric"``.
     velocity : air speed (m/s).
     stiffness : actuator stiffnesses of the direct-force plants (N m/rad).
@@ -137,7 +137,6 @@ def compare_control_mode_direct_force(
     """
     if symmetry not in ("symmetric", "antisymmetric"):
         raise ModelError(f"symmetry {symmetry!r}: expected 'symmetric' or 'antisymmetric'")
-    uav = aircraft
     a = (aircraft.actuator(actuator) if actuator is not None
          else next(iter(aircraft.actuators_in(symmetry)), None))
     if a is None or symmetry not in aircraft.actuator_symmetries(a):
@@ -154,7 +153,6 @@ def compare_control_mode_direct_force(
                         if getattr(s, "control", None) is None)
     rho = aircraft.gaf.density if density is None else float(density)
     method = rfa_methods(aircraft)["roger"] if rfa_method is None else rfa_method
-    MACH = aircraft.gaf.mach
     f = (np.arange(0.5, 20.0 + 1e-9, 0.1) if frequencies_hz is None
          else np.asarray(frequencies_hz, dtype=float))
     ks = np.asarray(stiffness, dtype=float)
@@ -162,13 +160,14 @@ def compare_control_mode_direct_force(
     tip = int(tip_node)
     tip_out = NodeOutput(tip, 3, name="tip_tz")
     outputs = ("tip_tz", "delta_a")
-    model = uav.half(symmetry, "free_play")
-    fm = uav.fm_basis(symmetry, n_modes)
+    model = aircraft.half(symmetry, "free_play")
+    fm = aircraft.fm_basis(symmetry, n_modes)
     k_soft = fm.fm_modes.spring(act).stiffness
 
     def gaf_rfa(basis: ModalBasis, columns: tuple[str, ...]):
-        g = generalized_aero_forces(uav.aero, uav.splines, model, basis, symmetry, mach=MACH,
-                                    k=k, control_columns=columns, cache=cache)
+        g = generalized_aero_forces(aircraft.aero, aircraft.splines, model, basis, symmetry,
+                                    mach=aircraft.gaf.mach, k=k, control_columns=columns,
+                                    cache=cache)
         return fit_rfa(g, method, floor=aircraft.rfa.weight_floor)
 
     with warnings.catch_warnings():
@@ -191,7 +190,7 @@ def compare_control_mode_direct_force(
         # (b) control mode: clamped basis, control column, inertia, control-mode feedthrough
         clamped = fm.modal_model({act: clamped_stiffness},
                                  name=f"{aircraft.name} {symmetry} clamped")
-        grid = uav.aero.grid()
+        grid = aircraft.aero.grid()
         h0, axis = grid.hinges[surface]
         phi_c = control_mode_shape(model, surface_nodes, h0, axis)
         m_hc = modal_inertia_coupling(model, clamped, phi_c)
