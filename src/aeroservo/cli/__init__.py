@@ -26,6 +26,7 @@ try:
     from aeroservo.cli import validate  # noqa: F401
     from aeroservo.cli import model  # noqa: F401
     from aeroservo.cli import export  # noqa: F401
+    from aeroservo.cli import lco  # noqa: F401
     # isort: on
     from aeroservo.cli.app import EXIT_INPUT_ERROR, app, main, run
     from aeroservo.cli.app import _interrupt_hook as _interrupt_hook
