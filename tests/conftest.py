@@ -76,13 +76,19 @@ TEST_K = (0.0, 0.1, 0.3, 0.6, 1.0, 2.0)
 
 
 @pytest.fixture(scope="session")
-def uav_test_gafs(tmp_path_factory):
-    """UAV GAFs (17 modes, both half models) at TEST_K, computed once per session."""
+def uav_test_aic_cache(tmp_path_factory):
+    """The session's AIC cache of the UAV at TEST_K (filled by :func:`uav_test_gafs`)."""
     from aeroservo.aero.cache import AICCache
+
+    return AICCache(tmp_path_factory.mktemp("aic"))
+
+
+@pytest.fixture(scope="session")
+def uav_test_gafs(uav_test_aic_cache):
+    """UAV GAFs (17 modes, both half models) at TEST_K, computed once per session."""
     from aeroservo.ase.plants import aircraft_gafs
 
-    cache = AICCache(tmp_path_factory.mktemp("aic"))
-    return aircraft_gafs(_uav(), k=TEST_K, cache=cache)
+    return aircraft_gafs(_uav(), k=TEST_K, cache=uav_test_aic_cache)
 
 
 @pytest.fixture(scope="session")

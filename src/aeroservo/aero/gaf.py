@@ -206,6 +206,7 @@ def generalized_aero_forces(
     cache: AICCache | str | None = "default",
     aic: HalfModelAIC | None = None,
     progress: Progress | None = None,
+    load_rows: Sequence[tuple[str, np.ndarray]] = (),
 ) -> GAF:
     """Generalized aerodynamic forces of ``basis`` for one half model.
 
@@ -225,6 +226,12 @@ def generalized_aero_forces(
     aic : precomputed half-model AICs (skips the cache and the DLM).
     progress : ``progress(done, total)`` over the reduced frequencies while the AICs are
         computed (not called when they come from the cache), e.g. for a progress bar.
+    load_rows : ``(name, p)`` pairs of g-set vectors ``p`` (length n_g of ``model``) whose
+        virtual work with the aerodynamic nodal forces adds an output row ``"load <name>"``
+        after the hinge moments: :math:`p^T f_g` with the nodal forces
+        :math:`f_g = q\\,H_l^T \\mathrm{diag}(w_j A_j)\\,\\Delta c_p` transferred from the boxes
+        through the spline's transpose (e.g. ``p`` the resultant of the forces on the nodes
+        outboard of a cut, :mod:`aeroservo.ase.loads`).
     """
     # one BLAS thread: threaded LAPACK changes the last bits of the AICs with the machine's
     # load, and they are cached on disk (same inputs, same bits, cold or warm)
@@ -232,12 +239,12 @@ def generalized_aero_forces(
         return _generalized_aero_forces(
             aero, splines, model, basis, symmetry, mach=mach, k=k,
             control_columns=control_columns, hinge_moment_rows=hinge_moment_rows,
-            method=method, cache=cache, aic=aic, progress=progress)
+            method=method, cache=cache, aic=aic, progress=progress, load_rows=load_rows)
 
 
 def _generalized_aero_forces(aero, splines, model, basis, symmetry, *, mach, k,
                              control_columns, hinge_moment_rows, method, cache, aic,
-                             progress) -> GAF:
+                             progress, load_rows=()) -> GAF:
     expected = ("symmetric", "antisymmetric") if aero.half else ("full",)
     if symmetry not in expected:
         raise ModelError(f"symmetry {symmetry!r}: expected one of {expected} for "
@@ -276,6 +283,12 @@ def _generalized_aero_forces(aero, splines, model, basis, symmetry, *, mach, k,
     for name in hinge_moment_rows:
         _, _, c_hl = control_mode_motion(grid, name)
         hl_out.append(c_hl[:, None])
+    for name, vec in load_rows:
+        vec = np.asarray(vec, dtype=float)
+        if vec.shape != (model.n_dof,) or not np.all(np.isfinite(vec)):
+            raise ModelError(f"GAF: load row {name!r}: expected {model.n_dof} finite values "
+                             f"(one per g-set DOF of {model.name!r}), got shape {vec.shape}")
+        hl_out.append((motion.h_load @ vec)[:, None])
     hc_in = np.hstack(hc)
     sl_in = np.hstack(sl)
     force = (np.hstack(hl_out) * (weight * grid.areas)[:, None]).T
@@ -288,7 +301,8 @@ def _generalized_aero_forces(aero, splines, model, basis, symmetry, *, mach, k,
     return GAF(
         k=k_arr.copy(),
         Q=q,
-        rows=modes + tuple(f"hinge moment {n}" for n in hinge_moment_rows),
+        rows=modes + tuple(f"hinge moment {n}" for n in hinge_moment_rows)
+        + tuple(f"load {n}" for n, _ in load_rows),
         cols=modes + tuple(f"control {n}" for n in control_columns),
         n_modes=basis.n_modes,
         reference_length=float(aero.reference_length),

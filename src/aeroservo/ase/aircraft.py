@@ -32,10 +32,11 @@ from aeroservo._checks import MAX_MAGNITUDE, MAX_REDUCED_FREQUENCIES, integer, r
 from aeroservo._plane import plane_tolerance
 from aeroservo.aero.geometry import AeroModel
 from aeroservo.aero.spline import BeamSpline, SurfaceSpline
+from aeroservo.ase.loads import LoadStation, default_load_stations, outboard_nodes
 from aeroservo.ase.plant import NodeOutput
 from aeroservo.errors import ModelError
 from aeroservo.structure.fictitious import FictitiousMassBasis
-from aeroservo.structure.model import ScalarMass, StructuralModel
+from aeroservo.structure.model import COMPONENT_NAMES, ScalarMass, StructuralModel
 from aeroservo.structure.modes import ModalBasis, normal_modes
 from aeroservo.structure.symmetry import PARITY, Symmetry, half_model, mirror
 
@@ -289,6 +290,10 @@ class Aircraft:
     gaf : GAF settings and flight-condition defaults.
     rfa : rational-approximation settings.
     description : one line for listings.
+    load_stations : structural cuts whose loads (shear, bending, torsion) the plants output
+        (:mod:`aeroservo.ase.loads`); None (default): the documented rule of
+        :func:`~aeroservo.ase.loads.default_load_stations` (the root of every component
+        attached to the plane of symmetry); ``()``: none.
     """
 
     name: str
@@ -301,10 +306,13 @@ class Aircraft:
     gaf: GafSettings = field(default_factory=lambda: GafSettings((0.0, 0.1, 0.5, 1.0)))
     rfa: RfaSettings = field(default_factory=RfaSettings)
     description: str = ""
+    load_stations: tuple[LoadStation, ...] | None = None
 
     def __post_init__(self) -> None:
         for f in ("splines", "actuators", "sensors", "trim_controls"):
             object.__setattr__(self, f, tuple(getattr(self, f)))
+        if self.load_stations is not None:
+            object.__setattr__(self, "load_stations", tuple(self.load_stations))
         where = f"aircraft {self.name!r}"
         s = self.structure
         springs = {sp.name for sp in s.springs if sp.name}
@@ -364,6 +372,23 @@ class Aircraft:
                                  "kinematic trim control")
         if len({t.surface for t in self.trim_controls}) != len(self.trim_controls):
             raise ModelError(f"{where}: duplicate trim control")
+        station_names: set[str] = set()
+        for st in self.load_stations or ():
+            if not isinstance(st, LoadStation):
+                raise ModelError(f"{where}: load_stations must be LoadStation objects, got "
+                                 f"{type(st).__name__}")
+            if st.name in station_names:
+                raise ModelError(f"{where}: duplicate load station name {st.name!r}")
+            station_names.add(st.name)
+            outboard_nodes(s, st)
+
+    # ---- loads -------------------------------------------------------------------------
+    def stations(self) -> tuple[LoadStation, ...]:
+        """The load stations: the declared ones, or by the default rule
+        (:func:`~aeroservo.ase.loads.default_load_stations`) when none are declared."""
+        if self.load_stations is not None:
+            return self.load_stations
+        return default_load_stations(self.structure, self.splines)
 
     # ---- actuators ---------------------------------------------------------------------
     def actuator(self, name: str) -> Actuator:
@@ -499,3 +524,22 @@ def node_outputs(aircraft: Aircraft, sensors: Sequence[str] | None = None
     """The plant outputs of the aircraft's sensors (all, or those named)."""
     chosen = aircraft.sensors if sensors is None else [aircraft.sensor(s) for s in sensors]
     return tuple(x.node_output() for x in chosen)
+
+
+def sensor_accelerations(aircraft: Aircraft, components: Sequence[int] = (3,)
+                         ) -> tuple[NodeOutput, ...]:
+    """Accelerations (m/s^2, rad/s^2 for rotations) of ``components`` (1-6 = tx ... rz;
+    default tz) at the node of every sensor, named ``acc_<component>_<sensor>`` (e.g.
+    ``acc_tz_roll_rate``: the vertical acceleration where the roll-rate sensor sits); a
+    sensor that is already that acceleration gives none. On the asymmetric aircraft a
+    right-half node also gives ``..._left``."""
+    out = []
+    for c in components:
+        if c not in (1, 2, 3, 4, 5, 6):
+            raise ModelError(f"acceleration component {c!r}: expected 1-6 (tx ... rz)")
+        for x in aircraft.sensors:
+            if x.kind == "acceleration" and x.component == c:
+                continue
+            out.append(NodeOutput(int(x.node), int(c), "acceleration",
+                                  name=f"acc_{COMPONENT_NAMES[c - 1]}_{x.name}"))
+    return tuple(out)

@@ -69,6 +69,7 @@ def asymmetric_plant(
     actuators: Sequence[ActuatorPort],
     plane_nodes: Sequence[int] = (),
     node_outputs: Sequence[NodeOutput] = (),
+    load_outputs: Sequence[str] = (),
     name: str = "asymmetric plant",
 ) -> StateSpaceModel:
     """The asymmetric aircraft plant from its symmetric and antisymmetric half-model plants.
@@ -90,6 +91,10 @@ def asymmetric_plant(
     plane_nodes : structural nodes in the plane y = 0 (no left image).
     node_outputs : structural outputs of the half plants to combine (right-half or plane
         nodes); a right-half node also gives ``<label>_left``.
+    load_outputs : load outputs of the half plants at right-half stations
+        (:mod:`aeroservo.ase.loads`): ``<name>_right`` = symmetric + antisymmetric part,
+        ``<name>_left`` = symmetric - antisymmetric part (the left loads in mirrored axes:
+        a symmetric motion gives equal right and left loads).
 
     Inputs: the actuators' hinge moments (physical, N m), then the half plants' other inputs
     (control modes of either half). Outputs: the actuators' hinge rotations, the node
@@ -142,6 +147,10 @@ def asymmetric_plant(
             par = PARITY[no.component]
             out_rows.append((f"{no.label}_left", {"symmetric": {no.label: par},
                                                   "antisymmetric": {no.label: -par}}))
+    for ld in load_outputs:
+        for label, sign in (("right", 1.0), ("left", -1.0)):
+            out_rows.append((f"{ld}_{label}", {"symmetric": {ld: 1.0},
+                                               "antisymmetric": {ld: sign}}))
     for pre, half in (("s_", "symmetric"), ("a_", "antisymmetric")):
         p = halves[half]
         for st in p.states:

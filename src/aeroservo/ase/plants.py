@@ -29,9 +29,15 @@ import numpy as np
 from aeroservo._blas import single_thread_blas
 from aeroservo.aero.cache import AICCache, hash_arrays, resolve_cache, source_fingerprint
 from aeroservo.aero.gaf import GAF, generalized_aero_forces
-from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft
+from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft, sensor_accelerations
 from aeroservo.ase.aircraft import node_outputs as sensor_outputs
 from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
+from aeroservo.ase.loads import (
+    HalfModelLoads,
+    half_model_loads,
+    station_gaf_rows,
+    with_load_outputs,
+)
 from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ModelError
@@ -39,7 +45,8 @@ from aeroservo.rfa import RFA, Constraints, MinimumState, Roger
 from aeroservo.structure.modes import ModalBasis
 from aeroservo.structure.symmetry import Symmetry
 
-__all__ = ["RFA_KINDS", "AircraftPlants", "aircraft_gafs", "aircraft_plants", "configurations",
+__all__ = ["RFA_KINDS", "AircraftPlants", "aircraft_gafs", "aircraft_loads", "aircraft_plants",
+           "configurations",
            "disconnected_set", "fit_rfa", "rfa_methods", "rfa_weights"]
 
 RfaKind = Literal["flutter", "roger", "minimum_state"]
@@ -174,6 +181,15 @@ class AircraftPlants:
     density: float = 1.225
     damping: float = 0.0
     node_outputs: tuple[NodeOutput, ...] = field(default=())
+    #: load rows of the aircraft's load stations per half model (:mod:`aeroservo.ase.loads`)
+    loads: dict = field(default_factory=dict)
+
+    @property
+    def load_outputs(self) -> tuple[str, ...]:
+        """Names of the asymmetric plant's load outputs
+        (``<station>_<quantity>_<md|sf>_<right|left>``)."""
+        names = next(iter(self.loads.values())).output_names if self.loads else ()
+        return tuple(f"{n}_{side}" for n in names for side in ("right", "left"))
 
     def _port(self, a: Actuator) -> ActuatorPort:
         half = None if a.mirrored else self.aircraft.actuator_symmetries(a)[0]
@@ -199,6 +215,8 @@ class AircraftPlants:
             node_outputs=self.node_outputs,
             hinge_moment_names=[a.hinge_moment for a in acts],
             name=f"{ac.name} {symmetry}")
+        if symmetry in self.loads:
+            p = with_load_outputs(p, self.loads[symmetry])
         free = disconnected_set(ac, actuator)
         gains = {}
         for a in acts:
@@ -219,9 +237,10 @@ class AircraftPlants:
         ac = self.aircraft
         ps = self.half("symmetric", velocity, "disconnected")
         pa = self.half("antisymmetric", velocity, "disconnected")
+        loads = tuple(self.loads["symmetric"].output_names) if self.loads else ()
         p = asymmetric_plant(ps, pa, actuators=[self._port(a) for a in ac.actuators],
                              plane_nodes=ac.plane_nodes, node_outputs=self.node_outputs,
-                             name=f"{ac.name} asymmetric")
+                             load_outputs=loads, name=f"{ac.name} asymmetric")
         free = disconnected_set(ac, actuator)
         gains = {}
         for a in ac.actuators:
@@ -244,7 +263,8 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
                     k: Sequence[float] | None = None, cache="default",
                     damping: float | None = None, density: float | None = None,
                     node_outputs: Sequence[NodeOutput] | None = None,
-                    reuse: AircraftPlants | None = None) -> AircraftPlants:
+                    reuse: AircraftPlants | None = None, loads: bool = True,
+                    acceleration_components: Sequence[int] = (3,)) -> AircraftPlants:
     """GAFs, fits and plant builders of an aircraft (both half models).
 
     Built with single-threaded BLAS: multithreaded reductions change the last bits of the
@@ -256,7 +276,14 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
     bases and GAFs only (the p-k method on the tabulated data needs no more); such plants
     build no state-space model. ``reuse``: plants of the same aircraft and reduced
     frequencies whose bases and GAFs are taken as they are (another kind of approximation
-    of the same data, without recomputing the modes and GAFs)."""
+    of the same data, without recomputing the modes and GAFs).
+
+    ``loads``: the plants output the loads of the aircraft's load stations
+    (:meth:`Aircraft.stations`) by the mode-displacement method and, with a rational
+    approximation, by the summation of forces on the same lag states
+    (:mod:`aeroservo.ase.loads`). ``node_outputs`` default: the sensors and the accelerations
+    of ``acceleration_components`` at their nodes
+    (:func:`~aeroservo.ase.aircraft.sensor_accelerations`)."""
     methods = rfa_methods(aircraft)
     if rfa is not None and rfa not in methods:
         raise ModelError(f"rfa {rfa!r}: expected one of {sorted(methods)} or None")
@@ -273,14 +300,45 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
             bases = {s: aircraft.plant_basis(s) for s in SYMMETRIES}
             gafs = aircraft_gafs(aircraft, bases=bases, k=kk, cache=cache)
         if node_outputs is None:
-            node_outputs = sensor_outputs(aircraft)
+            node_outputs = (*sensor_outputs(aircraft),
+                            *sensor_accelerations(aircraft, acceleration_components))
         rfas = {} if rfa is None else {
             s: fit_rfa(g, methods[rfa], floor=aircraft.rfa.weight_floor, cache=cache)
             for s, g in gafs.items()}
+        load_rows = aircraft_loads(aircraft, bases, rfas, k=kk, cache=cache) if loads else {}
     return AircraftPlants(
         aircraft=aircraft, bases=bases, gafs=gafs, rfas=rfas, k_max=float(np.max(kk)),
         rfa_kind="none" if rfa is None else rfa,
         density=aircraft.gaf.density if density is None else float(density),
         damping=aircraft.gaf.damping if damping is None else float(damping),
-        node_outputs=tuple(node_outputs))
+        node_outputs=tuple(node_outputs), loads=load_rows)
+
+
+def aircraft_loads(aircraft: Aircraft, bases: Mapping[str, ModalBasis],
+                   rfas: Mapping[str, RFA], *, k: Sequence[float] | None = None,
+                   cache="default") -> dict[str, HalfModelLoads]:
+    """Load rows of the aircraft's load stations per half model (:mod:`aeroservo.ase.loads`):
+    mode-displacement rows from the bases, and, where a half model has an RFA, the
+    aerodynamic load rows (the doublet-lattice nodal forces' resultants, with the GAF's
+    columns: the plant's modal rows plus the residual fitted on that RFA's lag states with
+    the plants' relative weights, :func:`~aeroservo.ase.loads.half_model_loads`). No
+    stations: an empty dict."""
+    stations = aircraft.stations()
+    if not stations:
+        return {}
+    out = {}
+    for sym in SYMMETRIES:
+        model = aircraft.half(sym, "free_play")
+        basis = bases[sym]
+        acts = [(a.name, a.spring) for a in aircraft.actuators_in(sym)]
+        gaf = None
+        if sym in rfas:
+            gaf = generalized_aero_forces(
+                aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
+                k=aircraft.gaf.reduced_frequencies if k is None else k,
+                control_columns=aircraft.trim_columns(sym), cache=cache,
+                load_rows=station_gaf_rows(stations, model, basis))
+        out[sym] = half_model_loads(model, basis, stations, acts, aero_gaf=gaf,
+                                    rfa=rfas.get(sym), weight_floor=aircraft.rfa.weight_floor)
+    return out
 

@@ -37,6 +37,11 @@ table                  keys
 ``[[trim_control]]``   ``surface`` (a ``[[control]]`` driven kinematically, e.g. an
                        all-moving stabilizer), ``symmetry`` * (``"symmetric"`` (default) or
                        ``"antisymmetric"``)
+``[[load_station]]`` * ``name`` (letters, digits, ``_``: outputs ``<name>_shear_md_right``
+                       ...), ``node`` (the cut is just outboard of it), ``toward`` (its
+                       neighbour on the cut-off side; the part beyond must lie at y > 0);
+                       without any: one station at the root of every component attached to
+                       the plane of symmetry (``aeroservo.ase.loads.default_load_stations``)
 ``[gaf]``              ``reduced_frequencies`` (k = omega L / V, >= 3, increasing, from 0),
                        ``mach`` * (0), ``reference_length`` * (m, default
                        ``[aero] reference_length``), ``density`` * (kg/m^3, 1.225),
@@ -110,6 +115,7 @@ from aeroservo.io.model_tables import (
     _read_actuators,
     _read_aero,
     _read_gaf,
+    _read_load_stations,
     _read_rfa,
     _read_sensors,
     _read_splines,
@@ -140,7 +146,7 @@ __all__ = ["FORMAT", "VERSION", "Reader", "TomlSource", "dumps_model", "key_line
            "read_model_file", "write_model_file"]
 
 _TOP = ("format", "version", "name", "description", "actuator", "sensor", "sensors",
-        "trim_control", "gaf", "rfa", "node", "section", "beam", "mass", "spring",
+        "trim_control", "load_station", "gaf", "rfa", "node", "section", "beam", "mass", "spring",
         "scalar_mass", "rigid_link", "constraint", "aero", "panel", "control", "spline")
 _REQUIRED = ("format", "version", "name", "node", "aero", "panel", "spline", "gaf")
 
@@ -203,13 +209,14 @@ def _read(r: Reader) -> Aircraft:
     actuators = _read_actuators(r, top)
     sensors, sensor_paths = _read_sensors(r, top)
     trims = _read_trim_controls(r, top)
+    stations = _read_load_stations(r, top, ids)
     gaf = _read_gaf(r, top)
     rfa = _read_rfa(r, top)
     _check_reserved(src, top, structure, actuators)
     try:
         return Aircraft(name=name, structure=structure, aero=aero, splines=splines,
                         actuators=actuators, sensors=sensors, trim_controls=trims, gaf=gaf,
-                        rfa=rfa, description=description)
+                        rfa=rfa, description=description, load_stations=stations)
     except ModelError as exc:
         raise _locate_aircraft(src, top, sensor_paths, str(exc)) from None
 

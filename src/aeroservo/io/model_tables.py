@@ -16,6 +16,7 @@ from aeroservo.ase.aircraft import (
     Sensor,
     TrimControl,
 )
+from aeroservo.ase.loads import LoadStation
 from aeroservo.errors import ModelError
 from aeroservo.io.toml import KeyPath, Reader, TomlSource, construct
 
@@ -208,6 +209,29 @@ def _read_trim_controls(r: Reader, top: dict) -> tuple[TrimControl, ...]:
             kw["symmetry"] = r.string((*base, "symmetry"), t["symmetry"],
                                       ("symmetric", "antisymmetric"))
         out.append(construct(r.src, base, TrimControl, **kw))
+    return tuple(out)
+
+
+def _read_load_stations(r: Reader, top: dict, ids: set[int]
+                        ) -> tuple[LoadStation, ...] | None:
+    """The declared load stations, or None (the default rule) when there is none; each is
+    checked as a cut of the structure when the aircraft is built (errors name the station)."""
+    if "load_station" not in top:
+        return None
+    out = []
+    names: set[str] = set()
+    for i, t in enumerate(r.tables(("load_station",), top["load_station"])):
+        base: KeyPath = ("load_station", i)
+        r.keys(base, t, ("name", "node", "toward"), required=("name", "node", "toward"))
+        kw: dict[str, Any] = {"name": r.string((*base, "name"), t["name"])}
+        for k in ("node", "toward"):
+            kw[k] = r.integer((*base, k), t[k])
+            if kw[k] not in ids:
+                raise r.src.error((*base, k), f"node {kw[k]} is not a [[node]] of the model")
+        if kw["name"] in names:
+            raise r.src.error((*base, "name"), f"duplicate load station name {kw['name']!r}")
+        names.add(kw["name"])
+        out.append(construct(r.src, base, LoadStation, **kw))
     return tuple(out)
 
 

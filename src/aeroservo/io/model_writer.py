@@ -225,6 +225,15 @@ def dumps_model(aircraft: Aircraft) -> str:
         add("[[trim_control]]")
         add(f"surface = {_s(t.surface)}")
         add(f"symmetry = {_s(t.symmetry)}")
+    if ac.load_stations:
+        add("")
+        add("# load stations: cuts just outboard of node on the side of toward (shear, bending,")
+        add("# torsion outputs <name>_<quantity>_<md|sf>_<right|left>)")
+    for st in ac.load_stations or ():
+        add("[[load_station]]")
+        add(f"name = {_s(st.name)}")
+        add(f"node = {st.node}")
+        add(f"toward = {st.toward}")
     g = ac.gaf
     add("")
     add("# generalized aerodynamic forces and flight-condition defaults")

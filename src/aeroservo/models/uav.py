@@ -52,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aeroservo.ase.aircraft import Actuator, Aircraft, GafSettings, Sensor, TrimControl
+from aeroservo.ase.loads import LoadStation
 from aeroservo.errors import ModelError
 from aeroservo.structure.model import (
     Beam,
@@ -151,7 +152,8 @@ def build_uav(params: UAVParameters | None = None) -> Aircraft:
     """Build the example UAV from its parameters (defaults: the tuned vehicle) as an
     :class:`~aeroservo.ase.aircraft.Aircraft`: one mirrored actuator ``aileron`` (spring
     ``aileron_actuator``, free play 0.001 N m/rad, nominal 30 N m/rad, m_f = 100 kg m^2), the
-    roll-rate sensor ``roll_rate`` and the all-moving stabilizer as a kinematic trim control."""
+    roll-rate sensor ``roll_rate``, the all-moving stabilizer as a kinematic trim control and
+    the wing-root load station ``root``."""
     p = params or UAVParameters()
     nodes: list[Node] = []
     beams: list[Beam] = []
@@ -282,6 +284,8 @@ def build_uav(params: UAVParameters | None = None) -> Aircraft:
         # the roll-rate sensor at the wing-root node of the fuselage, near the CG
         sensors=(Sensor("roll_rate", root, 4, "velocity"),),
         trim_controls=(TrimControl(STABILIZER, "symmetric"),),
+        # the wing-root cut, just outboard of the fuselage node (loads root_*_right/_left)
+        load_stations=(LoadStation("root", root, wing_ids[1]),),
         gaf=GafSettings(REDUCED_FREQUENCIES, mach=MACH, density=DENSITY, n_modes=17),
         description="example control-augmented UAV of the reference paper (6 m span)",
     )

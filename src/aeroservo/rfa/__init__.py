@@ -34,6 +34,7 @@ from aeroservo.rfa.core import (
 from aeroservo.rfa.minimum_state import MinimumState
 from aeroservo.rfa.roger import Roger
 from aeroservo.rfa.roots import default_lag_roots
+from aeroservo.rfa.rows import fit_output_rows
 
 __all__ = [
     "RFA",
@@ -44,5 +45,6 @@ __all__ = [
     "Roger",
     "check_data",
     "default_lag_roots",
+    "fit_output_rows",
     "term_weights",
 ]
