@@ -82,11 +82,32 @@ class SimulationResult:
     elements: tuple[Any, ...]
 
     def __getitem__(self, name: str) -> np.ndarray:
-        try:
+        """The output ``name``, or the force of the element feeding plant input ``name``
+        (e.g. ``result["M_aileron_right"]``, the free-play hinge moment; see
+        :meth:`element_force`)."""
+        if name in self.output_names:
             return self.y[:, self.output_names.index(name)]
-        except ValueError:
-            raise ModelError(f"simulation result: no output named {name!r} "
-                             f"(known: {list(self.output_names)})") from None
+        if name in self.force_names:
+            return self.element_force(name)
+        raise ModelError(f"simulation result: no output named {name!r} "
+                         f"(known: {list(self.output_names)}; element forces: "
+                         f"{list(self.force_names)})")
+
+    @property
+    def force_names(self) -> tuple[str, ...]:
+        """Names of the element-force signals: the plant input each element feeds (an input
+        fed by several elements is not named: use :attr:`forces`)."""
+        inputs = [el.input for el in self.elements]
+        return tuple(n for n in inputs if inputs.count(n) == 1)
+
+    def element_force(self, name: str) -> np.ndarray:
+        """The force u_e = f_e(s_e) of the element feeding plant input ``name`` at the output
+        times (plant-input units, e.g. N m for a hinge moment), from :attr:`forces`."""
+        names = [el.input for el in self.elements]
+        if names.count(name) != 1:
+            raise ModelError(f"simulation result: no single element feeds {name!r} (element "
+                             f"inputs: {names})")
+        return self.forces[:, names.index(name)]
 
     @property
     def ok(self) -> bool:

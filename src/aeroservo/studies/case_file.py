@@ -169,6 +169,20 @@ def signal_table(aircraft, actuator: str) -> tuple[dict[str, str], tuple[str, ..
         units[x.name] = u
         if x.node not in plane:
             units[f"{x.name}_left"] = u
+    # loads of the load stations (both methods, both sides) and sensor-node accelerations
+    from aeroservo.ase.aircraft import sensor_accelerations
+    from aeroservo.ase.loads import QUANTITIES
+
+    for st in aircraft.stations():
+        for name in st.output_names():
+            q = name[len(st.name) + 1:].split("_")[0]
+            for s in ("right", "left"):
+                units[f"{name}_{s}"] = dict(QUANTITIES)[q]
+    for no in sensor_accelerations(aircraft):
+        u = "m/s^2" if no.component <= 3 else "rad/s^2"
+        units[no.label] = u
+        if no.node not in plane:
+            units[f"{no.label}_left"] = u
     default = ("p_ref", *[x.name for x in aircraft.sensors], "delta_cmd",
                *[f"delta_c_{k}" for k in keys], *[f"delta_s_{k}" for k in keys],
                *[f"delta_a_{k}" for k in keys],

@@ -166,6 +166,10 @@ def _analysis(spec: CaseSpec, res, study) -> dict:
         y = res[n]
         out["peaks"][n] = {"min": float(np.min(y)), "max": float(np.max(y)),
                            "final": float(y[-1]), "unit": signal_unit(n, spec.units)}
+    from aeroservo.studies.lco_loads import lco_load_summary
+
+    out["loads"] = lco_load_summary(res, [n for n in (*study.load_outputs, *res.force_names)
+                                          if n in res.output_names or n in res.force_names])
     if "p_ref" in res.output_names:
         err = res[study.roll_rate] - res["p_ref"]
         amp = float(np.max(np.abs(res["p_ref"])))
@@ -213,7 +217,8 @@ def run_case(spec: CaseSpec, out_dir: str | Path, *,
             t = np.linspace(0.0, duration, max(n, 1) + 1)
             outputs = [s for s in spec.signals if s in system.outputs]
             needed = [s for s in (f"delta_s_{study.key('right')}",
-                                  f"delta_s_{study.key('left')}", study.roll_rate, "p_ref")
+                                  f"delta_s_{study.key('left')}", study.roll_rate, "p_ref",
+                                  *study.load_outputs)
                       if s in system.outputs and s not in outputs]
             res = simulate(system, t, None, elements=elements, inputs=inputs,
                            outputs=outputs + needed)

@@ -103,13 +103,21 @@ class ManeuverStudy:
         return "right" if self.gap > 0.0 or self.gap_of("left") == 0.0 else "left"
 
     @property
+    def load_outputs(self) -> tuple[str, ...]:
+        """The load-station and sensor-node acceleration outputs of the plant
+        (:mod:`aeroservo.studies.lco_loads`)."""
+        from aeroservo.studies.lco_loads import load_signals
+
+        return load_signals(self.plants, self.plant)
+
+    @property
     def outputs(self) -> tuple[str, ...]:
         """The outputs recorded in every scenario."""
         a = self.plants.aircraft.actuator(self.actuator)
         keys = [self.key(s) for s in SIDES]
         return ("p_ref", self.roll_rate, "delta_cmd", *[f"delta_c_{k}" for k in keys],
                 *[f"delta_s_{k}" for k in keys], *[f"delta_a_{k}" for k in keys],
-                *[f"HM_{a.hinge_moment}_{s}" for s in SIDES])
+                *[f"HM_{a.hinge_moment}_{s}" for s in SIDES], *self.load_outputs)
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,6 +144,9 @@ class ScenarioResult:
     passes: list = field(default_factory=list)
     roll_rate_tracking_rms: float | None = None
     step_response: dict | None = None  #: roll-rate steps: final value and 5 % settling time
+    #: loads, sensor-node accelerations and free-play hinge moments over the LCO window
+    #: (:func:`aeroservo.studies.lco_loads.lco_load_summary`), by signal name
+    loads: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         s = self.study
@@ -155,6 +166,7 @@ class ScenarioResult:
                      for a in s.trim.actuators},
             "alpha_deg": s.trim.alpha_deg,
             "command": self.command, "lco": self.lco, "passes": self.passes,
+            "loads": self.loads,
             "roll_rate_tracking_rms": self.roll_rate_tracking_rms,
             "step_response": self.step_response,
             "margins": m, "controller": None if s.design is None else {
@@ -394,8 +406,13 @@ class Scenario:
             step = {"p_cmd": p_c, "final": float(p[-1]),
                     "final_error": float(abs(p[-1] - p_c) / abs(p_c)),
                     "settling_time_5pct": settle}
+        from aeroservo.studies.lco_loads import lco_load_summary
+
+        names = [*study.load_outputs, *res.force_names]
+        loads = lco_load_summary(res, [n for n in names if n in res.output_names
+                                       or n in res.force_names])
         return {"lco": lco, "passes": passes, "roll_rate_tracking_rms": track,
-                "step_response": step}
+                "step_response": step, "loads": loads}
 
     #: (label, (t_start, t_end)) windows of the slow and fast zone passes
     windows: tuple = ()
