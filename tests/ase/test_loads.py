@@ -265,3 +265,39 @@ def test_uav_methods_agree_near_the_first_wing_bending(uav_plants):
     md, sf = y[:3], y[3:]
     rel = np.abs(md - sf) / np.abs(sf)
     assert rel[1] < 0.03 and rel[2] < 0.05 and rel[0] < 0.15, rel
+
+
+@pytest.mark.slow
+def test_uav_methods_converge_to_each_other_with_modes(uav, uav_test_aic_cache):
+    """The difference of the two methods' wing-root loads at 2 Hz, 25 m/s (connected
+    aileron; inputs: a right hinge moment and the stabilizer), with 10, 17 and 30 modes per
+    half model (Roger, 2 lags, TEST_K): measured, hinge moment: shear 18.5 %, 12.0 %, 4.2 %;
+    bending 2.5 %, 0.91 %, 0.22 %; torsion 9.4 %, 0.86 %, 0.15 %; stabilizer: shear 24 %,
+    15 %, 6.6 %; bending 4.7 %, 2.1 %, 0.69 %; torsion 17 %, 3.0 %, 0.34 %. The shear
+    converges slowest (the distributed lift's residual is largest in shear)."""
+    from aeroservo.ase.aircraft import node_outputs as sensors
+    from aeroservo.ase.plants import AircraftPlants, aircraft_gafs, aircraft_loads
+    from aeroservo.rfa import Constraints, Roger
+    from conftest import TEST_K
+
+    diffs = []
+    for n in (10, 17, 30):
+        bases = {s: uav.plant_basis(s, n) for s in ("symmetric", "antisymmetric")}
+        gafs = aircraft_gafs(uav, bases=bases, k=TEST_K, cache=uav_test_aic_cache)
+        rfas = {s: Roger(n_lags=2).fit(g.k, g.Q, g.reference_length,
+                                       constraints=Constraints(steady=True))
+                for s, g in gafs.items()}
+        loads = aircraft_loads(uav, bases, rfas, k=TEST_K, cache=uav_test_aic_cache)
+        p = AircraftPlants(aircraft=uav, bases=bases, gafs=gafs, rfas=rfas, k_max=2.0,
+                           rfa_kind="roger", node_outputs=sensors(uav), loads=loads)
+        sys = p.asymmetric(25.0, "connected")
+        outs = [f"root_{q}_{m}_right" for m in ("md", "sf") for q in ("shear", "bending",
+                                                                       "torsion")]
+        row = []
+        for u in ({"M_aileron_right": 1.0}, {"stabilizer": 1.0}):
+            y = _response(sys, u, outs, 2.0)
+            row.append(np.abs(y[:3] - y[3:]) / np.abs(y[3:]))
+        diffs.append(np.array(row))
+    diffs = np.array(diffs)  # (n, input, quantity)
+    assert np.all(np.diff(diffs, axis=0) < 0), diffs
+    assert np.all(diffs[-1][:, 0] < 0.08) and np.all(diffs[-1][:, 1:] < 0.01), diffs[-1]

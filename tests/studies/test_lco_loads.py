@@ -111,3 +111,23 @@ def test_case_run_summary_records_the_loads(tmp_path, uav):
     assert doc["runs"][0]["loads"]["root_shear_sf_right"]["unit"] == "N"
     # the loads are analysed, not written to the time history unless asked for
     assert "root_bending_md_right" not in doc["runs"][0]["peaks"]
+
+
+def test_report_scenario_section_has_the_loads_table(tmp_path, run):
+    from aeroservo.report.html import render_report
+    from aeroservo.report.result import DemoResult
+
+    res = DemoResult(out_dir=tmp_path, inputs={
+        "model": "uav", "speed": 25.0, "gap_deg": 0.5, "aileron_command_deg": -0.5,
+        "density": 1.225, "n_modes": 17, "cache": "default", "aeroservo_version": "0.1.0",
+        "date": "2026-01-01T00:00:00Z"})
+    res.scenarios["open-loop-step"] = run
+    text = render_report(res)
+    section = text[text.index('<section id="scenarios">'):]
+    section = section[:section.index("</section>")]
+    assert "summation of forces" in section
+    for n in ("root_bending_md_right", "root_bending_sf_left", "acc_tz_roll_rate",
+              "M_aileron_right"):
+        assert f">{n}<" in section
+    amp = run.loads["root_bending_sf_right"]["amplitude"]
+    assert f">{amp:.4g}<" in section

@@ -201,6 +201,20 @@ def _scenarios(res) -> str:
     if passes:
         parts.append(_table(["scenario", "output", "pass", "LCO amplitude (deg)"], passes,
                             left=3))
+    loads = [[name, n, e["unit"], _num(e["amplitude"], ".4g"), _num(e["rms"], ".4g"),
+              _num(e["mean"], ".4g"), _num(e.get("frequency_hz"), ".3f")]
+             for name, sr in res.scenarios.items()
+             if sr.lco and all("status" in e for e in sr.lco)
+             for n, e in (getattr(sr, "loads", None) or {}).items()]
+    if loads:
+        parts.append(_table(
+            ["scenario", "signal", "unit", "amplitude", "RMS", "mean", "frequency (Hz)"],
+            loads, left=3,
+            caption="loads (wing root: md = mode displacement, sf = summation of forces; "
+                    "left side in mirrored axes), sensor-node accelerations and free-play "
+                    "hinge moments during the LCO: half peak-to-peak, RMS about the mean "
+                    "and mean (deviation from the 1-g trim) over the second half of the "
+                    "run"))
     parts.append(_figures(res.figures.get("scenarios", [])))
     return "\n".join(parts)
 

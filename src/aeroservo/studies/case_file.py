@@ -6,8 +6,12 @@ controller and command, for how long, and which signals to write. Every key is c
 before anything runs: unknown keys, wrong types and bad values are errors whose message names
 the key and its line. Results are written only once every flight condition has run, each
 file atomically (temporary file, then rename): ``summary.json`` (inputs, trim, controller,
-margins, LCO analysis of each aileron's spring deformation, peaks) and one CSV of the time
-histories per speed.
+margins, LCO analysis of each aileron's spring deformation, peaks, and ``loads``: amplitude,
+RMS, mean, peak and frequency of every load-station load by both methods, sensor-node
+acceleration and free-play hinge moment over the second half of the run,
+:mod:`aeroservo.studies.lco_loads`) and one CSV of the time histories per speed (load and
+acceleration signals, e.g. ``root_bending_sf_right``, ``acc_tz_roll_rate``, only when listed
+in ``[outputs] signals``).
 
 Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
 

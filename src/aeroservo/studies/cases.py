@@ -267,7 +267,11 @@ def run_case(spec: CaseSpec, out_dir: str | Path, *,
         "case": str(spec.path), "model": spec.model_name or str(spec.model_file),
         "inputs": spec.inputs, "plants_seconds": t_plants,
         "units": {"angles": "deg in this file; CSV angle columns in " + spec.angles,
-                  "speed": "m/s", "hinge_moment": "N m", "time": "s"},
+                  "speed": "m/s", "hinge_moment": "N m", "time": "s",
+                  "loads": "each entry's unit: N (shear), N m (bending, torsion, hinge "
+                           "moments), m/s^2 (accelerations); amplitude = half "
+                           "peak-to-peak, rms about the mean, over the second half of the "
+                           "run"},
         "runs": runs,
     }
     # strict JSON: a non-finite number is null with its reason beside it
