@@ -340,5 +340,9 @@ def aircraft_loads(aircraft: Aircraft, bases: Mapping[str, ModalBasis],
                 load_rows=station_gaf_rows(stations, model, basis))
         out[sym] = half_model_loads(model, basis, stations, acts, aero_gaf=gaf,
                                     rfa=rfas.get(sym), weight_floor=aircraft.rfa.weight_floor)
+        if out[sym].fit_error is not None:
+            log.info("%s %s: load rows of %s on the %s lag states, relative error %.3g",
+                     aircraft.name, sym, [s.name for s in stations], rfas[sym].method,
+                     out[sym].fit_error)
     return out
 

@@ -32,12 +32,14 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from aeroservo.ase.loads import QUANTITIES
 from aeroservo.errors import ModelError
 
 __all__ = ["build_dataset", "output_units", "scenario_key", "write_dataset"]
@@ -58,7 +60,8 @@ def output_units(name: str, units: Mapping[str, str] | None = None) -> str:
     """Units of a maneuver output: ``units[name]`` when given (the model's sensors), else by
     name: actuator rates ``delta_*_rate_*`` rad/s, angles ``delta_*`` rad, roll rates
     (``roll_rate``, ``p_ref``, ``p_cmd``) rad/s, ``p_ref_rate`` rad/s^2, hinge moments
-    ``HM_*`` and ``M_*`` N m."""
+    ``HM_*`` and ``M_*`` N m, loads ``<station>_<shear|bending|torsion>_<md|sf>[_side]`` N or
+    N m, accelerations ``acc_t*`` m/s^2 and ``acc_r*`` rad/s^2."""
     if units is not None and name in units:
         return units[name]
     if name.startswith("delta") and "_rate" in name:
@@ -71,6 +74,11 @@ def output_units(name: str, units: Mapping[str, str] | None = None) -> str:
         return "rad/s"
     if name.startswith(("HM_", "M_")):
         return "N m"
+    if name.startswith("acc_") and name[4:6] in ("tx", "ty", "tz", "rx", "ry", "rz"):
+        return "m/s^2" if name[4] == "t" else "rad/s^2"
+    for quantity, unit in QUANTITIES:  # load stations: <station>_<quantity>_<md|sf>[_side]
+        if re.search(rf"_{quantity}_(md|sf)(_right|_left)?$", name):
+            return unit
     raise ModelError(f"results: no units known for output {name!r}")
 
 

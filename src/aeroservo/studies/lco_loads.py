@@ -7,7 +7,8 @@ For a simulation of a maneuver study (:mod:`aeroservo.studies.scenarios`) or a c
 ``<station>_<shear|bending|torsion>_<md|sf>_<right|left>``, :mod:`aeroservo.ase.loads`), every
 acceleration output at the sensor nodes (``acc_<component>_<sensor>[_left]``,
 :func:`~aeroservo.ase.aircraft.sensor_accelerations`) and every free-play hinge moment (the
-element force :math:`u = f(s)` feeding ``M_<actuator>_<side>``, from the simulation result) is
+element force :math:`u = f(s)` feeding ``M_<actuator>_<side>``, from the simulation result)
+and aerodynamic hinge moment (``HM_<surface>_<side>``) is
 measured over the LCO analysis window (the second half of the record by default, as the
 scenarios' LCO summary) by :func:`~aeroservo.nonlinear.lco.analyze_lco`:
 
@@ -40,7 +41,7 @@ def load_unit(name: str) -> str:
     """The unit of a load, acceleration or hinge-moment signal (see the module notes)."""
     if name.startswith("acc_"):
         return "rad/s^2" if name[4:6] in ("rx", "ry", "rz") else "m/s^2"
-    if name.startswith("M_"):
+    if name.startswith(("M_", "HM_")):
         return "N m"
     for q, unit in _UNITS.items():
         if f"_{q}_" in name:
@@ -49,9 +50,11 @@ def load_unit(name: str) -> str:
 
 
 def load_signals(plants, system) -> tuple[str, ...]:
-    """The load and sensor-node acceleration outputs of ``system`` (a loop built on a plant of
-    ``plants``, :class:`~aeroservo.ase.plants.AircraftPlants`)."""
+    """The load, aerodynamic hinge-moment (``HM_<surface>[_<side>]``) and sensor-node
+    acceleration outputs of ``system`` (a loop built on a plant of ``plants``,
+    :class:`~aeroservo.ase.plants.AircraftPlants`)."""
     names = list(getattr(plants, "load_outputs", ()))
+    names += [n for n in system.outputs if n.startswith("HM_")]
     accel = [no.label for no in getattr(plants, "node_outputs", ())
              if no.kind == "acceleration"]
     names += [n for a in accel for n in (a, f"{a}_left")]
