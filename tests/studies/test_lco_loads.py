@@ -102,6 +102,10 @@ def test_case_run_summary_records_the_loads(tmp_path, uav):
 
     case = tmp_path / "step.toml"
     shutil.copy(ROOT / "examples" / "uav_open_loop_step.toml", case)
+    text = case.read_text()
+    assert 'signals = ["delta_cmd",' in text
+    case.write_text(text.replace('signals = ["delta_cmd",',
+                                 'signals = ["root_bending_sf_right", "delta_cmd",'))
     out = run_case(read_case(case), tmp_path / "out")
     loads = out["runs"][0]["loads"]
     for n in ("root_bending_md_right", "root_bending_sf_left", "acc_tz_roll_rate",
@@ -109,8 +113,12 @@ def test_case_run_summary_records_the_loads(tmp_path, uav):
         assert loads[n]["amplitude"] > 0 and loads[n]["unit"], n
     doc = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert doc["runs"][0]["loads"]["root_shear_sf_right"]["unit"] == "N"
-    # the loads are analysed, not written to the time history unless asked for
+    # the loads are analysed, and written to the time history only when asked for
     assert "root_bending_md_right" not in doc["runs"][0]["peaks"]
+    assert doc["runs"][0]["peaks"]["root_bending_sf_right"]["unit"] == "N m"
+    header = (tmp_path / "out" / doc["runs"][0]["csv"]).read_text().splitlines()[:3]
+    assert any("root_bending_sf_right" in h for h in header)
+    assert not any("root_bending_md_right" in h for h in header)
 
 
 def test_report_scenario_section_has_the_loads_table(tmp_path, run):
