@@ -203,7 +203,7 @@ def uav_plants(uav, uav_test_rfas, uav_test_aic_cache):
     return AircraftPlants(aircraft=uav, bases=bases, gafs={s: v[2] for s, v in
                                                            uav_test_rfas.items()},
                           rfas=rfas, k_max=max(TEST_K), rfa_kind="roger",
-                          node_outputs=(*sensors(uav), *sensor_accelerations(uav)),
+                          node_outputs=sensors(uav), accelerations=sensor_accelerations(uav),
                           loads=loads)
 
 
@@ -215,6 +215,40 @@ def _response(sys, inputs: dict, outputs, f_hz: float) -> np.ndarray:
     x = np.linalg.solve(s * np.eye(sys.n_states) - sys.A, sys.B @ u)
     idx = [sys.output_index(o) for o in outputs]
     return sys.C[idx] @ x + sys.D[idx] @ u
+
+
+@pytest.mark.parametrize("config", ["connected", "disconnected"])
+def test_loads_are_appended_rows_the_plant_unchanged_bit_for_bit(uav_plants, config):
+    """The loads and accelerations are rows after the plant's own outputs, which are those of
+    the plant without them bit for bit; closed by the actuator feedback separately, they are
+    what the feedback of the whole plant gives (to round-off)."""
+    import dataclasses
+
+    from aeroservo.ase.loads import with_load_outputs
+
+    bare = dataclasses.replace(uav_plants, loads={}, accelerations=())
+    for build in (lambda p: p.asymmetric(25.0, config),
+                  lambda p: p.half("symmetric", 25.0, config),
+                  lambda p: p.half("antisymmetric", 25.0, config)):
+        full, ref = build(uav_plants), build(bare)
+        n = len(ref.outputs)
+        assert full.outputs[:n] == ref.outputs and len(full.outputs) > n
+        for f in ("A", "B"):
+            assert np.array_equal(getattr(full, f), getattr(ref, f))
+        assert np.array_equal(full.C[:n], ref.C) and np.array_equal(full.D[:n], ref.D)
+    # the separate closure against the feedback of the plant with its load rows
+    open_ = uav_plants._open_half("symmetric", 25.0)
+    whole = with_load_outputs(open_, uav_plants.loads["symmetric"])
+    k = uav_plants.aircraft.actuator("aileron").k_nominal - uav_plants.bases[
+        "symmetric"].spring("aileron_actuator").stiffness
+    closed = whole.feedback({("M_aileron", "delta_a_aileron"): -k})
+    mine = uav_plants.half("symmetric", 25.0, "connected")
+    for name in uav_plants.loads["symmetric"].output_names:
+        i, j = closed.output_index(name), mine.output_index(name)
+        scale = np.abs(closed.C[i]).max()
+        np.testing.assert_allclose(mine.C[j], closed.C[i], rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(mine.D[j], closed.D[i], rtol=0,
+                                   atol=1e-10 * max(np.abs(closed.D[i]).max(), scale))
 
 
 def test_uav_load_fit_error_and_outputs(uav_plants):

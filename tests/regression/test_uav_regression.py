@@ -367,10 +367,16 @@ def test_scenario(baseline, scenarios, name):
     doc = sr.as_dict()
     # new in the generic result: the roll actuator's name (not in the baseline)
     assert doc.pop("actuator") == "aileron"
+    # new since the baseline: the loads, accelerations and hinge moments during the LCO
+    # and their outputs (tests/studies/test_lco_loads.py); the baseline's outputs unchanged
+    assert "root_bending_sf_right" in doc.pop("loads")
     expected = _rename(baseline["scenarios"][name])
     assert_matches(expected["as_dict"], doc, f"scenarios.{name}.as_dict")
-    assert_matches(expected["history_digest"], _history_digest(sr.result),
-                   f"scenarios.{name}.history_digest")
+    digest = _history_digest(sr.result)
+    new = set(digest["outputs"]) - set(expected["history_digest"]["outputs"])
+    assert new == set(sr.study.load_outputs) - {f"HM_aileron_{s}" for s in ("right", "left")}
+    digest["outputs"] = {k: v for k, v in digest["outputs"].items() if k not in new}
+    assert_matches(expected["history_digest"], digest, f"scenarios.{name}.history_digest")
 
 
 def test_summary(baseline, flutter_cases, study, scenarios):

@@ -78,9 +78,11 @@ from aeroservo.structure.assembly import assemble
 from aeroservo.structure.model import StructuralModel
 from aeroservo.structure.modes import ModalBasis
 
-__all__ = ["METHODS", "QUANTITIES", "HalfModelLoads", "LoadStation", "default_load_stations",
-           "half_model_loads", "load_output_names", "mode_displacement_loads",
-           "outboard_nodes", "resultant_rows", "station_gaf_rows", "with_load_outputs"]
+__all__ = ["METHODS", "QUANTITIES", "HalfModelLoads", "LoadStation", "acceleration_rows",
+           "closed_loop_rows", "default_load_stations", "half_model_loads",
+           "load_output_names", "load_output_rows", "mode_displacement_loads",
+           "outboard_nodes", "resultant_rows", "station_gaf_rows", "with_load_outputs",
+           "with_rows"]
 
 #: the three loads of a station: (name, unit)
 QUANTITIES: tuple[tuple[str, str], ...] = (("shear", "N"), ("bending", "N m"),
@@ -396,12 +398,12 @@ def half_model_loads(model: StructuralModel, basis: ModalBasis,
         aero=aero, fit_error=err)
 
 
-def with_load_outputs(plant, loads: HalfModelLoads):
-    """The half-model plant of Eq. (6) (:func:`~aeroservo.ase.plant.aeroelastic_plant`,
-    before any feedback) with the load outputs added: ``<station>_<quantity>_md`` and, with
-    aerodynamic rows, ``<station>_<quantity>_sf`` (N, N m; see the module notes)."""
-    from aeroservo.ase.statespace import StateSpaceModel
-
+def load_output_rows(plant, loads: HalfModelLoads
+                     ) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """The load outputs of a half-model plant of Eq. (6)
+    (:func:`~aeroservo.ase.plant.aeroelastic_plant`, before any feedback):
+    ``<station>_<quantity>_md`` and, with aerodynamic rows, ``<station>_<quantity>_sf``
+    (N, N m; see the module notes), as (names, C rows, D rows)."""
     info = plant.info
     n, n_lag = int(info["n_modes"]), int(info["n_lag"])
     q, v, length = float(info["q"]), float(info["velocity"]), float(info["reference_length"])
@@ -445,9 +447,51 @@ def with_load_outputs(plant, loads: HalfModelLoads):
                 names.append(f"{s.name}_{qn}_{method}")
                 c_rows.append(cc[3 * i + j])
                 d_rows.append(dd[3 * i + j])
-    if not names:
-        return plant
-    return StateSpaceModel(
-        plant.A, plant.B, np.vstack([plant.C, *c_rows]), np.vstack([plant.D, *d_rows]),
-        plant.states, plant.inputs, (*plant.outputs, *names), name=plant.name,
-        info={**plant.info, "load_outputs": tuple(names)})
+    return (tuple(names), np.array(c_rows).reshape(len(names), ns),
+            np.array(d_rows).reshape(len(names), m))
+
+
+def acceleration_rows(plant, basis: ModalBasis, outputs: Sequence
+                      ) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """Acceleration outputs (:class:`~aeroservo.ase.plant.NodeOutput` of kind
+    ``"acceleration"``) of a half-model plant of Eq. (6) before any feedback,
+    :math:`\\ddot u = \\phi_{node} \\ddot\\xi` with the plant's own :math:`\\ddot\\xi`
+    (states and inputs), as (names, C rows, D rows)."""
+    n = int(plant.info["n_modes"])
+    acc_x, acc_u = plant.A[n:2 * n], plant.B[n:2 * n]
+    rows = [basis.dof_row(o.node, o.component) for o in outputs]
+    names = tuple(o.label for o in outputs)
+    if not rows:
+        return names, np.zeros((0, plant.n_states)), np.zeros((0, len(plant.inputs)))
+    r = np.array(rows)
+    return names, r @ acc_x, r @ acc_u
+
+
+def with_rows(system, names: Sequence[str], C: np.ndarray, D: np.ndarray):
+    """``system`` with output rows appended (its own rows unchanged, bit for bit)."""
+    from aeroservo.ase.statespace import StateSpaceModel
+
+    if not len(names):
+        return system
+    return StateSpaceModel(system.A, system.B, np.vstack([system.C, C]),
+                           np.vstack([system.D, D]), system.states, system.inputs,
+                           (*system.outputs, *names), name=system.name, info=dict(system.info))
+
+
+def closed_loop_rows(open_, closed, gains: dict, C: np.ndarray, D: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (C, D) of outputs of ``open_`` (not fed back) in the closed loop ``closed`` =
+    ``open_.feedback(gains)``: with the fed-back inputs :math:`u = w + K y` and the closed
+    loop's :math:`y = C_{cl} x + D_{cl} w`, the rows become :math:`C + D K C_{cl}` and
+    :math:`D + D K D_{cl}` (the other outputs keep the numerics of the feedback itself)."""
+    k = np.zeros((len(open_.inputs), len(open_.outputs)))
+    for (inp, out), g in gains.items():
+        k[open_.input_index(inp), open_.output_index(out)] += float(g)
+    dk = D @ k
+    return C + dk @ closed.C, D + dk @ closed.D
+
+
+def with_load_outputs(plant, loads: HalfModelLoads):
+    """A half-model plant of Eq. (6) (before any feedback) with its load outputs appended
+    (:func:`load_output_rows`)."""
+    return with_rows(plant, *load_output_rows(plant, loads))

@@ -34,9 +34,12 @@ from aeroservo.ase.aircraft import node_outputs as sensor_outputs
 from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
 from aeroservo.ase.loads import (
     HalfModelLoads,
+    acceleration_rows,
+    closed_loop_rows,
     half_model_loads,
+    load_output_rows,
     station_gaf_rows,
-    with_load_outputs,
+    with_rows,
 )
 from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
 from aeroservo.ase.statespace import StateSpaceModel
@@ -183,6 +186,8 @@ class AircraftPlants:
     node_outputs: tuple[NodeOutput, ...] = field(default=())
     #: load rows of the aircraft's load stations per half model (:mod:`aeroservo.ase.loads`)
     loads: dict = field(default_factory=dict)
+    #: acceleration outputs (e.g. at the sensor nodes), appended after the plant's outputs
+    accelerations: tuple[NodeOutput, ...] = field(default=())
 
     @property
     def load_outputs(self) -> tuple[str, ...]:
@@ -196,27 +201,41 @@ class AircraftPlants:
         return ActuatorPort(a.name, mirrored=a.mirrored, half=half,
                             hinge_moment=a.hinge_moment)
 
-    def half(self, symmetry: Symmetry, velocity: float,
-             actuator: Configuration = "disconnected") -> StateSpaceModel:
-        """Half-model plant of Eq. (6) at ``velocity`` (m/s): inputs ``M_<actuator>`` (N m,
-        half-model moments), the half's kinematic controls; outputs ``delta_a_<actuator>``
-        (rad), the sensors, ``HM_<surface>`` and the modal coordinates."""
+    def _open_half(self, symmetry: Symmetry, velocity: float) -> StateSpaceModel:
         ac = self.aircraft
         if symmetry not in self.rfas:
             raise ModelError(f"{ac.name}: no rational approximation of the {symmetry} half "
                              f"model (plants built with rfa={self.rfa_kind!r}): no state-space "
                              "plant")
         acts = ac.actuators_in(symmetry)
-        basis = self.bases[symmetry]
-        p = aeroelastic_plant(
-            basis, self.rfas[symmetry], velocity=velocity, density=self.density,
-            actuators=[a.spring for a in acts], actuator_labels=[a.name for a in acts],
-            control_inputs=ac.trim_columns(symmetry), damping=self.damping,
-            node_outputs=self.node_outputs,
-            hinge_moment_names=[a.hinge_moment for a in acts],
-            name=f"{ac.name} {symmetry}")
+        return aeroelastic_plant(
+            self.bases[symmetry], self.rfas[symmetry], velocity=velocity,
+            density=self.density, actuators=[a.spring for a in acts],
+            actuator_labels=[a.name for a in acts], control_inputs=ac.trim_columns(symmetry),
+            damping=self.damping, node_outputs=self.node_outputs,
+            hinge_moment_names=[a.hinge_moment for a in acts], name=f"{ac.name} {symmetry}")
+
+    def _extras(self, symmetry: Symmetry, p: StateSpaceModel
+                ) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """The loads and accelerations of an open half plant (rows appended after its own
+        outputs, which keep their numerics bit for bit)."""
+        names, c, d = acceleration_rows(p, self.bases[symmetry], self.accelerations)
         if symmetry in self.loads:
-            p = with_load_outputs(p, self.loads[symmetry])
+            ln, lc, ld = load_output_rows(p, self.loads[symmetry])
+            names, c, d = (*names, *ln), np.vstack([c, lc]), np.vstack([d, ld])
+        return names, c, d
+
+    def half(self, symmetry: Symmetry, velocity: float,
+             actuator: Configuration = "disconnected") -> StateSpaceModel:
+        """Half-model plant of Eq. (6) at ``velocity`` (m/s): inputs ``M_<actuator>`` (N m,
+        half-model moments), the half's kinematic controls; outputs ``delta_a_<actuator>``
+        (rad), the sensors, ``HM_<surface>``, the modal coordinates, then the accelerations
+        and the loads (:mod:`aeroservo.ase.loads`)."""
+        ac = self.aircraft
+        p = self._open_half(symmetry, velocity)
+        extras = self._extras(symmetry, p)
+        acts = ac.actuators_in(symmetry)
+        basis = self.bases[symmetry]
         free = disconnected_set(ac, actuator)
         gains = {}
         for a in acts:
@@ -224,8 +243,9 @@ class AircraftPlants:
                 dk = ac.half_factor(a) * a.k_nominal - basis.spring(a.spring).stiffness
                 gains[(f"M_{a.name}", f"delta_a_{a.name}")] = -dk
         if not gains:
-            return p
-        return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+            return with_rows(p, *extras)
+        closed = p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+        return with_rows(closed, extras[0], *closed_loop_rows(p, closed, gains, *extras[1:]))
 
     def asymmetric(self, velocity: float, actuator: Configuration = "disconnected"
                    ) -> StateSpaceModel:
@@ -233,14 +253,26 @@ class AircraftPlants:
         ``M_<name>_left`` of mirrored actuators and ``M_<name>`` of plane ones (physical
         hinge moments, N m), then the kinematic controls; outputs ``delta_a_<name>_right`` /
         ``_left`` (rad), the sensors (and ``<sensor>_left`` off the plane), the hinge
-        moments and the modal coordinates."""
+        moments and the modal coordinates, then the accelerations and the loads (right and
+        left, :mod:`aeroservo.ase.loads`)."""
         ac = self.aircraft
-        ps = self.half("symmetric", velocity, "disconnected")
-        pa = self.half("antisymmetric", velocity, "disconnected")
-        loads = tuple(self.loads["symmetric"].output_names) if self.loads else ()
-        p = asymmetric_plant(ps, pa, actuators=[self._port(a) for a in ac.actuators],
-                             plane_nodes=ac.plane_nodes, node_outputs=self.node_outputs,
-                             load_outputs=loads, name=f"{ac.name} asymmetric")
+        ports = [self._port(a) for a in ac.actuators]
+        ps = self._open_half("symmetric", velocity)
+        pa = self._open_half("antisymmetric", velocity)
+        p = asymmetric_plant(ps, pa, actuators=ports, plane_nodes=ac.plane_nodes,
+                             node_outputs=self.node_outputs, name=f"{ac.name} asymmetric")
+        es, ea = self._extras("symmetric", ps), self._extras("antisymmetric", pa)
+        if es[0] or ea[0]:
+            # the same assembly with the extra rows, of which only those rows are kept
+            loads = tuple(self.loads["symmetric"].output_names) if self.loads else ()
+            px = asymmetric_plant(with_rows(ps, *es), with_rows(pa, *ea), actuators=ports,
+                                  plane_nodes=ac.plane_nodes, node_outputs=self.accelerations,
+                                  load_outputs=loads, name=p.name)
+            keep = [i for i, o in enumerate(px.outputs) if o not in p.outputs
+                    and not o.startswith(("s_xi_", "a_xi_"))]
+            extras = (tuple(px.outputs[i] for i in keep), px.C[keep], px.D[keep])
+        else:
+            extras = ((), np.zeros((0, p.n_states)), np.zeros((0, len(p.inputs))))
         free = disconnected_set(ac, actuator)
         gains = {}
         for a in ac.actuators:
@@ -251,8 +283,9 @@ class AircraftPlants:
             for side in a.sides():
                 gains[(a.signal("M", side), a.signal("delta_a", side))] = -(a.k_nominal - soft)
         if not gains:
-            return p
-        return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+            return with_rows(p, *extras)
+        closed = p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+        return with_rows(closed, extras[0], *closed_loop_rows(p, closed, gains, *extras[1:]))
 
 
 def _label(config: Configuration) -> str:
@@ -281,9 +314,12 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
     ``loads``: the plants output the loads of the aircraft's load stations
     (:meth:`Aircraft.stations`) by the mode-displacement method and, with a rational
     approximation, by the summation of forces on the same lag states
-    (:mod:`aeroservo.ase.loads`). ``node_outputs`` default: the sensors and the accelerations
-    of ``acceleration_components`` at their nodes
-    (:func:`~aeroservo.ase.aircraft.sensor_accelerations`)."""
+    (:mod:`aeroservo.ase.loads`); the plants also output the accelerations of
+    ``acceleration_components`` at the sensors' nodes
+    (:func:`~aeroservo.ase.aircraft.sensor_accelerations`). Both come after the plants' other
+    outputs, which keep their numerics bit for bit (the loads and accelerations are appended
+    rows, closed by the actuators' feedback separately,
+    :func:`~aeroservo.ase.loads.closed_loop_rows`)."""
     methods = rfa_methods(aircraft)
     if rfa is not None and rfa not in methods:
         raise ModelError(f"rfa {rfa!r}: expected one of {sorted(methods)} or None")
@@ -300,8 +336,7 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
             bases = {s: aircraft.plant_basis(s) for s in SYMMETRIES}
             gafs = aircraft_gafs(aircraft, bases=bases, k=kk, cache=cache)
         if node_outputs is None:
-            node_outputs = (*sensor_outputs(aircraft),
-                            *sensor_accelerations(aircraft, acceleration_components))
+            node_outputs = sensor_outputs(aircraft)
         rfas = {} if rfa is None else {
             s: fit_rfa(g, methods[rfa], floor=aircraft.rfa.weight_floor, cache=cache)
             for s, g in gafs.items()}
@@ -311,7 +346,8 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
         rfa_kind="none" if rfa is None else rfa,
         density=aircraft.gaf.density if density is None else float(density),
         damping=aircraft.gaf.damping if damping is None else float(damping),
-        node_outputs=tuple(node_outputs), loads=load_rows)
+        node_outputs=tuple(node_outputs), loads=load_rows,
+        accelerations=sensor_accelerations(aircraft, acceleration_components))
 
 
 def aircraft_loads(aircraft: Aircraft, bases: Mapping[str, ModalBasis],

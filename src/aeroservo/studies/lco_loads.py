@@ -55,7 +55,8 @@ def load_signals(plants, system) -> tuple[str, ...]:
     :class:`~aeroservo.ase.plants.AircraftPlants`)."""
     names = list(getattr(plants, "load_outputs", ()))
     names += [n for n in system.outputs if n.startswith("HM_")]
-    accel = [no.label for no in getattr(plants, "node_outputs", ())
+    accel = [no.label for no in (*getattr(plants, "node_outputs", ()),
+                                 *getattr(plants, "accelerations", ()))
              if no.kind == "acceleration"]
     names += [n for a in accel for n in (a, f"{a}_left")]
     return tuple(n for n in names if n in system.outputs)
