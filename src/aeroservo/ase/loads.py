@@ -39,13 +39,22 @@ outboard part, from the same equations of motion :math:`M\\ddot u + K u = f`:
 with the aerodynamic nodal forces from the doublet-lattice box forces transferred through the
 spline's transpose (:func:`~aeroservo.aero.gaf.generalized_aero_forces` ``load_rows``: the
 rows :math:`P H_l^T \\mathrm{diag}(w_j A_j) Q_{jj} (\\ldots)` per unit dynamic pressure),
-approximated in the time domain with the plant's own rational approximation: the load rows are
-fitted on its lag states (:func:`~aeroservo.rfa.rows.fit_output_rows`, same E and R, the
-plant's relative weights, steady data matched exactly), so a load output is
+approximated in the time domain with the plant's own rational approximation. The rows are split
+as :math:`P f = a^T \\Phi^T f + r^T f` with :math:`a^T = P M\\Phi M_{hh}^{-1}` (an identity for
+the tabulated data): the modal part is the plant's own fitted generalized forces (so the
+aerodynamic and inertial forces of the rigid-body and elastic motion balance in the loads as
+in the plant's equations, not as the difference of two separate fits: measured on the UAV
+with 17 modes at 25 m/s, the root bending due to a hinge moment at 0.5 Hz is 19 % from the
+mode-displacement one with the load rows fitted whole, 1.8 % with the split), and only the residual :math:`r^T f` (the forces the
+modes do not represent) is fitted on the plant's lag states
+(:func:`~aeroservo.rfa.rows.fit_output_rows`: same E and R, i.e. the Minimum-State plant's
+shared lag states or Roger's per-column lags; the plant's relative weights; steady data
+matched exactly). A load output is then
 :math:`q[A_{0,L}\\xi + A_{1,L}(L/V)\\dot\\xi + A_{2,L}(L/V)^2\\ddot\\xi + D_L x_a]` plus the
-control columns, exactly as the plant's hinge-moment rows. :math:`\\ddot\\xi` is the plant's
-own (state and input) acceleration. The fit's weighted relative error is kept
-(:attr:`HalfModelLoads.fit_error`).
+control columns, as the plant's hinge-moment rows, minus :math:`P M_{gg}\\Phi\\ddot\\xi` with
+the plant's own (state and input) acceleration. The rows' relative error against the
+tabulated load rows is kept (:attr:`HalfModelLoads.fit_error`; the UAV's Minimum-State
+plants: 3.5 % symmetric, 2.6 % antisymmetric).
 
 The two agree when the modes span the load (converged with modes); with truncated modes the
 MD method misses the static part of the higher modes' response, which is large under
