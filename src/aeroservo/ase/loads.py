@@ -45,8 +45,9 @@ the tabulated data): the modal part is the plant's own fitted generalized forces
 aerodynamic and inertial forces of the rigid-body and elastic motion balance in the loads as
 in the plant's equations, not as the difference of two separate fits: measured on the UAV
 with 17 modes at 25 m/s, the root bending due to a hinge moment at 0.5 Hz is 19 % from the
-mode-displacement one with the load rows fitted whole, 1.8 % with the split), and only the residual :math:`r^T f` (the forces the
-modes do not represent) is fitted on the plant's lag states
+mode-displacement one with the load rows fitted whole, 1.8 % with the split), and only the
+residual :math:`r^T f` (the forces the modes do not represent) is fitted on the plant's lag
+states
 (:func:`~aeroservo.rfa.rows.fit_output_rows`: same E and R, i.e. the Minimum-State plant's
 shared lag states or Roger's per-column lags; the plant's relative weights; steady data
 matched exactly). A load output is then
