@@ -58,9 +58,10 @@ LEVELS: dict[str, int] = {
 BASE = "base"
 
 #: imports allowed between packages of the same level, as (importer, imported); must stay
-#: acyclic. None today: control, nonlinear and analysis do not import each other, nor do
-#: validation and report.
-SAME_LEVEL_ORDER: frozenset[tuple[str, str]] = frozenset()
+#: acyclic. analysis may use nonlinear (the harmonic balance of analysis.harmonic is built on
+#: the piecewise-linear elements and their describing functions); nonlinear never imports
+#: analysis; control imports neither, nor do validation and report import each other.
+SAME_LEVEL_ORDER: frozenset[tuple[str, str]] = frozenset({("analysis", "nonlinear")})
 
 #: "module -> imported module" of layer violations in code other engineers are rewriting
 KNOWN_VIOLATIONS: frozenset[str] = frozenset({
