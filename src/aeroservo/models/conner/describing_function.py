@@ -5,7 +5,6 @@ limit cycle it predicts (:class:`HarmonicBalanceLCO`, from
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,6 +13,11 @@ from numpy.typing import ArrayLike
 
 from aeroservo._checks import real_number
 from aeroservo.errors import ModelError
+from aeroservo.nonlinear.describing import describing_function
+from aeroservo.nonlinear.elements import FreePlay
+
+#: the free play of unit stiffness and half-gap (the describing function in A/delta, N/K)
+_UNIT_FREEPLAY = FreePlay("beta", "M", stiffness=1.0, gap=1.0)
 
 
 def freeplay_describing_function(amplitude_ratio: ArrayLike) -> np.ndarray:
@@ -34,8 +38,8 @@ def freeplay_describing_function(amplitude_ratio: ArrayLike) -> np.ndarray:
     r = np.asarray(amplitude_ratio, dtype=float)
     if np.any(~np.isfinite(r)) or np.any(r < 0.0):
         raise ModelError("amplitude_ratio: expected finite values >= 0")
-    x = np.clip(1.0 / np.maximum(r, 1.0), 0.0, 1.0)
-    return 1.0 - (2.0 / math.pi) * (np.arcsin(x) + x * np.sqrt(1.0 - x * x))
+    # the unit free play u = -(s -+ 1) of aeroservo.nonlinear.describing: N/K = -gain
+    return -describing_function(_UNIT_FREEPLAY, r).gain
 
 
 def freeplay_amplitude_ratio(stiffness_ratio: float) -> float:
@@ -46,7 +50,7 @@ def freeplay_amplitude_ratio(stiffness_ratio: float) -> float:
         raise ModelError(f"stiffness_ratio: expected 0 < N/K_beta < 1, got {kr}")
     # N/K_beta in terms of x = delta/A decreases from 1 (x = 0) to 0 (x = 1)
     x = scipy.optimize.brentq(
-        lambda x: 1.0 - (2.0 / math.pi) * (math.asin(x) + x * math.sqrt(1.0 - x * x)) - kr,
+        lambda x: (float(freeplay_describing_function(1.0 / x)) if x > 0.0 else 1.0) - kr,
         0.0, 1.0, xtol=1e-15, rtol=4.0 * np.finfo(float).eps)
     return 1.0 / x
 

@@ -1,0 +1,215 @@
+"""Dual-input describing functions of the piecewise-linear elements (issue 15, part 1).
+
+For an element :math:`u = f(s)` (:mod:`aeroservo.nonlinear.elements`) driven by a biased
+sinusoid
+
+.. math::
+
+    s(\\theta) = b + a\\sin\\theta, \\qquad a \\ge 0,
+
+the force is periodic in :math:`\\theta`; its mean and first harmonic are
+
+.. math::
+
+    F_0(a, b) = \\frac{1}{2\\pi}\\int_0^{2\\pi} f(b + a\\sin\\theta)\\,d\\theta, \\qquad
+    F_1(a, b) = \\frac{1}{\\pi}\\int_0^{2\\pi} f(b + a\\sin\\theta)\\sin\\theta\\,d\\theta,
+
+and the cosine coefficient vanishes (:math:`f` is single valued: the integrand of the cosine
+coefficient is odd about :math:`\\theta = \\pi/2`). So
+:math:`u \\approx F_0 + F_1 \\sin\\theta = F_0 + N_1 (s - b)` with the first-harmonic gain
+:math:`N_1 = F_1/a` (the *dual-input describing function*, Gelb & Vander Velde [1]_, ch. 5;
+the bias describing function is :math:`F_0`). In complex form, for
+:math:`s = b + \\operatorname{Re}(S e^{i\\omega t})`, :math:`|S| = a`, the force is
+:math:`u \\approx F_0 + \\operatorname{Re}(N_1 S e^{i\\omega t})`.
+
+Closed form by segments
+-----------------------
+A continuous piecewise-linear law with breakpoints :math:`\\beta_i`, slopes :math:`K_r` and
+slope jumps :math:`\\Delta K_i = K_i - K_{i-1}` is, about the region :math:`r` holding
+:math:`b` (a breakpoint belongs to the region above it),
+
+.. math::
+
+    f(s) = K_r s + c_r + \\sum_{\\beta_i > b} \\Delta K_i\\,(s - \\beta_i)_+
+                     + \\sum_{\\beta_i \\le b} \\Delta K_i\\,(\\beta_i - s)_+ ,
+
+each ramp reaching towards the far side of the bias; with :math:`d_i = -|b - \\beta_i| \\le 0`
+and :math:`\\sigma_i = +1` above, :math:`-1` below (:math:`d_i = \\sigma_i(b - \\beta_i)`),
+the ramp term is
+:math:`\\Delta K_i (d_i + a\\sin\\theta')_+` with :math:`\\theta' = \\theta` above and
+:math:`\\theta + \\pi` below. For the unit ramp :math:`(d + a\\sin\\theta)_+` and
+:math:`x = d/a`, :math:`|x| < 1` (it is 0 for :math:`x \\le -1`, :math:`d + a\\sin\\theta`
+for :math:`x \\ge 1`), integration over :math:`\\theta \\in (-\\arcsin x, \\pi + \\arcsin x)`
+gives
+
+.. math::
+
+    R_0 = \\frac{d}{2} + \\frac{d\\arcsin x + a\\sqrt{1 - x^2}}{\\pi}, \\qquad
+    R_1 = \\frac{a}{2} + \\frac{a\\arcsin x + d\\sqrt{1 - x^2}}{\\pi},
+
+with the derivatives :math:`\\partial R_0/\\partial d = 1/2 + \\arcsin(x)/\\pi`,
+:math:`\\partial R_0/\\partial a = \\sqrt{1 - x^2}/\\pi`,
+:math:`\\partial R_1/\\partial d = 2\\sqrt{1 - x^2}/\\pi`,
+:math:`\\partial R_1/\\partial a = 1/2 + (\\arcsin x - x\\sqrt{1 - x^2})/\\pi`
+(continuous at :math:`|x| = 1`: :math:`F_0, F_1` are continuously differentiable for
+:math:`a > 0`). Hence
+
+.. math::
+
+    F_0 = K_r b + c_r + \\sum_i \\Delta K_i R_0(a, d_i), \\qquad
+    F_1 = K_r a + \\sum_i \\sigma_i \\Delta K_i R_1(a, d_i), \\qquad
+    N_1 = K_r + \\sum_i \\sigma_i \\Delta K_i\\, g_1(d_i/a),
+
+:math:`g_1(x) = R_1/a`. Breakpoints out of reach (:math:`|b - \\beta_i| \\ge a`) contribute
+exactly nothing, so the result is exact in floating point far from them. For the symmetric
+free play (:math:`b = 0`, gap :math:`\\delta`, stiffness :math:`k`) this is the classical
+:math:`N_1 = -k[1 - (2/\\pi)(\\arcsin x + x\\sqrt{1 - x^2})]`, :math:`x = \\delta/a`.
+
+The limit :math:`a \\to 0` is the local slope, :math:`N_1 = K_r` (the mean of the two slopes
+when :math:`b` sits exactly on a breakpoint), :math:`F_0 = f(b)`.
+
+References
+----------
+.. [1] A. Gelb and W. E. Vander Velde, *Multiple-Input Describing Functions and Nonlinear
+   System Design*, McGraw-Hill, 1968 (ch. 5, the two-sinusoid/bias-plus-sinusoid input).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from aeroservo.errors import ModelError
+from aeroservo.nonlinear.elements import Element, FreePlay, PiecewiseLinear
+
+__all__ = ["DescribingFunction", "describing_function"]
+
+
+@dataclass(frozen=True)
+class DescribingFunction:
+    """Dual-input describing function of one element at amplitudes a and biases b.
+
+    All fields are arrays of the broadcast shape of ``(a, b)``; units: force (element input
+    units) for ``mean``/``first``, force per unit s for ``gain``.
+
+    Attributes
+    ----------
+    amplitude, bias : a >= 0 and b (units of s).
+    mean : F_0(a, b), the mean force.
+    first : F_1(a, b), the first-harmonic force amplitude in phase with s - b.
+    gain : N_1 = F_1 / a (a = 0: the local slope; on a breakpoint the mean of the two).
+    mean_da, mean_db, first_da, first_db : the partial derivatives of F_0 and F_1.
+    gain_da, gain_db : the partial derivatives of N_1 (a > 0, or a = 0 away from a
+        breakpoint, where they are 0).
+    """
+
+    amplitude: np.ndarray
+    bias: np.ndarray
+    mean: np.ndarray
+    first: np.ndarray
+    gain: np.ndarray
+    mean_da: np.ndarray
+    mean_db: np.ndarray
+    first_da: np.ndarray
+    first_db: np.ndarray
+    gain_da: np.ndarray
+    gain_db: np.ndarray
+
+
+def _law(element: Element) -> PiecewiseLinear:
+    if isinstance(element, FreePlay):
+        return element.as_piecewise()
+    if isinstance(element, PiecewiseLinear):
+        return element
+    raise ModelError(f"describing_function: expected a FreePlay or PiecewiseLinear element, "
+                     f"got {type(element).__name__}")
+
+
+def describing_function(element: Element, amplitude: ArrayLike, bias: ArrayLike = 0.0
+                        ) -> DescribingFunction:
+    """Mean, first harmonic and gain of ``element`` for s = bias + amplitude sin(theta),
+    with their derivatives in amplitude and bias (closed form by segments, module notes).
+
+    Parameters
+    ----------
+    element : a :class:`~aeroservo.nonlinear.FreePlay` or
+        :class:`~aeroservo.nonlinear.PiecewiseLinear` (any continuous piecewise-linear law:
+        free play, trimmed free play of Eq. 11, bilinear, preload, stops).
+    amplitude : a >= 0, finite (units of the controlling signal s); broadcast with ``bias``.
+    bias : b, finite (units of s).
+
+    Raises
+    ------
+    ModelError
+        non-finite or negative amplitudes, non-finite biases, or a = 0 exactly on a
+        breakpoint (where the gain's derivative in b does not exist).
+    """
+    law = _law(element)
+    a = np.asarray(amplitude, dtype=float)
+    b = np.asarray(bias, dtype=float)
+    if not np.all(np.isfinite(a)) or np.any(a < 0.0):
+        raise ModelError(f"describing_function({law.label}): amplitude must be finite and "
+                         f">= 0, got {a.tolist()}")
+    if not np.all(np.isfinite(b)):
+        raise ModelError(f"describing_function({law.label}): bias must be finite, got "
+                         f"{b.tolist()}")
+    a, b = np.broadcast_arrays(a, b)
+    a, b = a.astype(float), b.astype(float)
+    bps = np.asarray(law.breakpoints, dtype=float)
+    slopes = np.asarray(law.slopes, dtype=float)
+    values = np.asarray(law.values, dtype=float)
+    r = np.searchsorted(bps, b, side="right")
+    k_r = slopes[r]
+    f0 = k_r * b + values[r]
+    f1 = k_r * a
+    gain = k_r.copy()
+    f0_a = np.zeros_like(a)
+    f0_b = k_r.copy()
+    f1_a = k_r.copy()
+    f1_b = np.zeros_like(a)
+    g_a = np.zeros_like(a)
+    g_b = np.zeros_like(a)
+    pos = a > 0.0
+    safe_a = np.where(pos, a, 1.0)
+    for i, beta in enumerate(bps):
+        dk = slopes[i + 1] - slopes[i]
+        if dk == 0.0:
+            continue
+        sigma = np.where(beta > b, 1.0, -1.0)
+        d = -np.abs(b - beta)
+        # x = d / a in [-inf, 0]; a = 0: -inf off the breakpoint, 0 on it
+        x = np.where(pos, d / safe_a, np.where(d < 0.0, -np.inf, 0.0))
+        inside = x > -1.0
+        xc = np.clip(x, -1.0, 1.0)
+        asn = np.arcsin(xc)
+        sq = np.sqrt(np.maximum(1.0 - xc * xc, 0.0))
+        zero = np.zeros_like(a)
+        r0 = np.where(inside, 0.5 * d + (d * asn + a * sq) / math.pi, zero)
+        r1 = np.where(inside, 0.5 * a + (a * asn + d * sq) / math.pi, zero)
+        r0_d = np.where(inside, 0.5 + asn / math.pi, zero)
+        r0_a = np.where(inside, sq / math.pi, zero)
+        r1_d = np.where(inside, 2.0 * sq / math.pi, zero)
+        r1_a = np.where(inside, 0.5 + (asn - xc * sq) / math.pi, zero)
+        g1 = np.where(inside, 0.5 + (asn + xc * sq) / math.pi, zero)
+        g1p = np.where(inside, 2.0 * sq / math.pi, zero)   # d g1 / dx
+        f0 = f0 + dk * r0
+        f1 = f1 + sigma * dk * r1
+        gain = gain + sigma * dk * g1
+        f0_a = f0_a + dk * r0_a
+        # d_i = sigma_i (b - beta_i): d d_i / d b = sigma_i
+        f0_b = f0_b + sigma * dk * r0_d
+        f1_a = f1_a + sigma * dk * r1_a
+        f1_b = f1_b + dk * r1_d
+        if np.any(~pos & (d == 0.0)):
+            raise ModelError(f"describing_function({law.label}): amplitude 0 exactly on the "
+                             f"breakpoint {beta}: the gain is not differentiable in the bias "
+                             "there")
+        # dx/da = -x/a, dx/db = sigma/a (0 where a = 0 off the breakpoints: g1p = 0)
+        g_a = g_a + np.where(pos, sigma * dk * g1p * (-xc / safe_a), 0.0)
+        g_b = g_b + np.where(pos, dk * g1p / safe_a, 0.0)
+    return DescribingFunction(amplitude=a, bias=b, mean=f0, first=f1, gain=gain,
+                              mean_da=f0_a, mean_db=f0_b, first_da=f1_a, first_db=f1_b,
+                              gain_da=g_a, gain_db=g_b)
