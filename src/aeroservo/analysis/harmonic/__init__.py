@@ -1,9 +1,41 @@
 """Harmonic balance of linear plants closed by piecewise-linear elements (issue 15).
 
 - :class:`HarmonicPlant` -- the linear part in the frequency domain, seen by the elements
-  (:mod:`aeroservo.analysis.harmonic.plant`).
+  (:mod:`aeroservo.analysis.harmonic.plant`); :class:`StateSpaceHarmonicPlant` -- one from a
+  state-space plant (:mod:`aeroservo.analysis.harmonic.statespace`);
+- :func:`harmonic_balance` -- the limit cycle by Newton's method, :class:`HarmonicSolution`
+  (:mod:`aeroservo.analysis.harmonic.solve`);
+- :func:`continue_branch` -- pseudo-arclength continuation in a parameter with folds
+  (:class:`LCOBranch`, :class:`Fold`), :func:`solve_at_amplitude`, :func:`scale_branch`
+  (:mod:`aeroservo.analysis.harmonic.continuation`).
 """
 
+from aeroservo.analysis.harmonic.continuation import (
+    Fold,
+    LCOBranch,
+    continue_branch,
+    scale_branch,
+    scale_element,
+    solve_at_amplitude,
+)
 from aeroservo.analysis.harmonic.plant import HarmonicPlant
+from aeroservo.analysis.harmonic.solve import (
+    HarmonicSolution,
+    harmonic_balance,
+    harmonic_derivative,
+)
+from aeroservo.analysis.harmonic.statespace import StateSpaceHarmonicPlant
 
-__all__ = ["HarmonicPlant"]
+__all__ = [
+    "Fold",
+    "HarmonicPlant",
+    "HarmonicSolution",
+    "LCOBranch",
+    "StateSpaceHarmonicPlant",
+    "continue_branch",
+    "harmonic_balance",
+    "harmonic_derivative",
+    "scale_branch",
+    "scale_element",
+    "solve_at_amplitude",
+]

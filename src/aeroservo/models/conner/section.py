@@ -6,7 +6,6 @@ p-k). Equations in :mod:`aeroservo.models.conner`."""
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import warnings
 from collections.abc import Sequence
@@ -15,16 +14,21 @@ from pathlib import Path
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 from numpy.typing import ArrayLike
 
 from aeroservo._checks import positive_number, real_number
 from aeroservo.aero.theodorsen import TheodorsenSection
 from aeroservo.analysis.flutter import FlutterPoint, RootLocus, flutter_points, root_locus
+from aeroservo.analysis.harmonic import (
+    StateSpaceHarmonicPlant,
+    harmonic_balance,
+    solve_at_amplitude,
+)
 from aeroservo.ase.plant import aeroelastic_plant
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.models.conner.describing_function import HarmonicBalanceLCO, freeplay_amplitude_ratio
+from aeroservo.models.conner.harmonic import TheodorsenHarmonicPlant
 from aeroservo.models.conner.parameters import (
     DOFS,
     FLAP,
@@ -205,6 +209,24 @@ class ConnerSection:
 
 
     # ----------------------------------------------------------------------------------------
+    def harmonic_plant(self, speed: float, *, gap: float | None = None, rfa: bool = False
+                       ) -> TheodorsenHarmonicPlant | StateSpaceHarmonicPlant:
+        """The disconnected section at ``speed`` (m/s) closed by :meth:`freeplay` (half-gap
+        ``gap`` rad, default ``params.delta``), as a harmonic-balance plant
+        (:class:`~aeroservo.analysis.harmonic.HarmonicPlant`): on the exact Theodorsen matrix
+        (:class:`~aeroservo.models.conner.harmonic.TheodorsenHarmonicPlant`), or with
+        ``rfa=True`` on the rational approximation, i.e. the frequency response
+        :math:`C(i\\omega I - A)^{-1}B + D` of :meth:`plant` ``(speed, "disconnected")``
+        (:class:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant`). Outputs ``h``,
+        ``alpha``, ``beta``."""
+        fp = self.freeplay(gap)
+        if rfa:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ExtrapolationWarning)
+                return StateSpaceHarmonicPlant(self.plant(speed, "disconnected"), (fp,), DOFS)
+        return TheodorsenHarmonicPlant(self.params, speed, fp)
+
+    # ----------------------------------------------------------------------------------------
     def harmonic_balance(self, speed: float, *, stiffness_ratio: float = 0.09,
                          frequency_hz: float = 4.8) -> HarmonicBalanceLCO:
         """The limit cycle at ``speed`` (m/s) by the describing function on the *exact*
@@ -220,69 +242,62 @@ class ConnerSection:
             \\det\\left[-\\omega^2 M + i\\omega B + \\mathrm{diag}(K_h, K_\\alpha, N(A))
             - q\\,Q(i\\omega b/V)\\right] = 0,
 
-        two real equations for the two unknowns :math:`N(A)` and :math:`\\omega`, solved by
-        Newton's method (``scipy.optimize.fsolve``) from ``stiffness_ratio`` (N/K_beta) and
-        ``frequency_hz``; A follows from :func:`freeplay_amplitude_ratio`. The cycle is stable
-        where the flutter speed of the equivalent linear system rises with N (a larger
-        amplitude stiffens the flap and damps the motion). ModelError if Newton does not
-        converge or ends outside 0 < N < K_beta."""
+        solved by the general harmonic balance
+        (:func:`~aeroservo.analysis.harmonic.harmonic_balance` on :meth:`harmonic_plant`,
+        Newton with the analytic Jacobian) from the amplitude of ``stiffness_ratio``
+        (N/K_beta, :func:`freeplay_amplitude_ratio`) and ``frequency_hz``. The cycle is
+        stable where the flutter speed of the equivalent linear system rises with N (a
+        larger amplitude stiffens the flap and damps the motion). ModelError if Newton does
+        not converge or ends outside 0 < N < K_beta."""
         v = positive_number("speed", speed)
+        kr0 = real_number("stiffness_ratio", stiffness_ratio)
+        if not 0.0 < kr0 < 1.0:
+            raise ModelError(f"stiffness_ratio: expected 0 < N/K_beta < 1, got {kr0}")
         p = self.params
-
-        def dyn(kr: float, w: float) -> np.ndarray:
-            return self._harmonic_matrix(v, w, kr)
-
-        def residual(x: np.ndarray) -> list[float]:
-            d = np.linalg.det(dyn(x[0], x[1])) / float(np.linalg.det(p.stiffness_matrix()))
-            return [d.real, d.imag]
-
-        x0 = [real_number("stiffness_ratio", stiffness_ratio),
-              2.0 * math.pi * positive_number("frequency_hz", frequency_hz)]
-        sol, _, ier, msg = scipy.optimize.fsolve(residual, x0, full_output=True, xtol=1e-12)
-        kr, w = float(sol[0]), abs(float(sol[1]))
-        if ier != 1 or max(abs(r) for r in residual(sol)) > 1e-9 or not 0.0 < kr < 1.0:
-            raise ModelError(f"harmonic_balance at {v} m/s: no cycle found from N/K_beta = "
-                             f"{x0[0]}, {frequency_hz} Hz ({msg.strip()}; ended at N/K_beta = "
-                             f"{kr:.4g}, {w / (2 * math.pi):.4g} Hz)")
-        _, _, vh = np.linalg.svd(dyn(kr, w))
-        shape = vh[-1].conj()
+        sol = harmonic_balance(self.harmonic_plant(v), frequency_hz=positive_number(
+            "frequency_hz", frequency_hz), amplitudes=[freeplay_amplitude_ratio(kr0) * p.delta],
+            case=f"conner section at {v} m/s")
+        kr = -sol.gains[0] / p.K_beta
+        if not 0.0 < kr < 1.0:
+            raise ModelError(f"harmonic_balance at {v} m/s: the cycle found has N/K_beta = "
+                             f"{kr:.4g}, outside (0, 1)")
+        y1 = np.array([sol.output_amplitudes[i] * np.exp(1j * sol.output_phases[i])
+                       for i in range(3)])
         return HarmonicBalanceLCO(speed=v, stiffness_ratio=kr,
-                                  amplitude_ratio=freeplay_amplitude_ratio(kr),
-                                  frequency_hz=w / (2.0 * math.pi), shape=shape / shape[2])
-    def _harmonic_matrix(self, speed: float, omega: float, stiffness_ratio: float
-                         ) -> np.ndarray:
-        """:math:`-\\omega^2 M + i\\omega B + \\mathrm{diag}(K_h, K_\\alpha, N) - q\\,Q(ik)`,
-        N = ``stiffness_ratio`` K_beta, exact Theodorsen matrix."""
-        p = self.params
-        k = np.diag([p.K_h, p.K_alpha, stiffness_ratio * p.K_beta])
-        q = 0.5 * p.rho * speed * speed
-        return (-omega * omega * p.mass_matrix() + 1j * omega * p.damping_matrix() + k
-                - q * self.gaf(abs(omega) * p.b / speed))
+                                  amplitude_ratio=sol.amplitudes[0] / p.delta,
+                                  frequency_hz=sol.frequency_hz, shape=y1 / y1[2])
 
     def equivalent_flutter(self, stiffness_ratio: float, *, speed: float = 6.7,
                            frequency_hz: float = 4.2) -> tuple[float, float]:
         """Flutter speed (m/s) and frequency (Hz) of the section with the flap spring replaced
-        by :math:`N = ` ``stiffness_ratio`` :math:`\\cdot K_\\beta` (0 <= ratio <= 1), from
-        the determinant of :meth:`harmonic_balance` solved for (V, omega) by Newton from
-        ``speed``, ``frequency_hz``: the describing-function branch of limit cycles,
-        :math:`V(A)` with :math:`N = N(A)` (:func:`freeplay_describing_function`). ModelError
-        if Newton does not converge."""
+        by :math:`N = ` ``stiffness_ratio`` :math:`\\cdot K_\\beta` (0 <= ratio <= 1): the
+        harmonic balance with the flap amplitude fixed at the A of N
+        (:func:`freeplay_amplitude_ratio`; N = 0 as the limit N -> 0+, N = K_beta by the
+        linear spring). Below N = K_beta/2 the inverse form of the balance is solved
+        (:math:`H^{-1} = N`: H has a pole at N = 0, the disconnected flutter point), above
+        it the direct form (:math:`1 = HN`: :math:`H^{-1}` has poles at the modes of the
+        clamped-flap section, near the connected flutter point). and the speed free
+        (:func:`~aeroservo.analysis.harmonic.solve_at_amplitude`), from ``speed``,
+        ``frequency_hz``: the describing-function branch of limit cycles, :math:`V(A)`.
+        ModelError if Newton does not converge."""
         kr = real_number("stiffness_ratio", stiffness_ratio)
         if not 0.0 <= kr <= 1.0:
             raise ModelError(f"stiffness_ratio: expected 0 <= N/K_beta <= 1, got {kr}")
-        scale = float(np.linalg.det(self.params.stiffness_matrix()))
-
-        def residual(x: np.ndarray) -> list[float]:
-            d = np.linalg.det(self._harmonic_matrix(x[0], x[1], kr)) / scale
-            return [d.real, d.imag]
-
-        x0 = [positive_number("speed", speed),
-              2.0 * math.pi * positive_number("frequency_hz", frequency_hz)]
-        sol, _, ier, msg = scipy.optimize.fsolve(residual, x0, full_output=True, xtol=1e-12)
-        if ier != 1 or sol[0] <= 0.0 or max(abs(r) for r in residual(sol)) > 1e-9:
-            raise ModelError(f"equivalent_flutter at N/K_beta = {kr}: no flutter point found "
-                             f"from {speed} m/s, {frequency_hz} Hz ({msg.strip()})")
-        return float(sol[0]), abs(float(sol[1])) / (2.0 * math.pi)
+        d = self.params.delta
+        if kr == 0.0:
+            # N = 0 is a pole of the disconnected plant's H (no force to balance): taken as
+            # the limit N -> 0+, at N = 1e-12 K_beta (the speed moves by ~1e-12 of itself)
+            amp, gap = freeplay_amplitude_ratio(1e-12) * d, d
+        elif kr == 1.0:
+            amp, gap = d, 0.0
+        else:
+            amp, gap = freeplay_amplitude_ratio(kr) * d, d
+        v, sol = solve_at_amplitude(lambda u: self.harmonic_plant(u, gap=gap), amp,
+                                    parameter=positive_number("speed", speed),
+                                    frequency_hz=positive_number("frequency_hz", frequency_hz),
+                                    case=f"equivalent flutter at N/K_beta = {kr}",
+                                    inverse=kr < 0.5)
+        return v, sol.frequency_hz
 
     # ----------------------------------------------------------------------------------------
     def root_locus(self, speeds: ArrayLike, actuator: Actuator = "connected") -> RootLocus:
