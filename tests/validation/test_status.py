@@ -27,6 +27,18 @@ UAV_SLOW_ROOT = (
     "uav_rfa_vs_pk_damping_difference row); the mode is near neutral over 5-20 m/s and "
     "not converged with the mesh")
 
+CONNER_HB_AMPLITUDE = (
+    "the one-harmonic balance gives a flap amplitude 12-14 % above the first harmonic of the "
+    "simulated flap rotation (and 5-7 % below its half peak-to-peak): the flap's motion is "
+    "nearly triangular (free flight across the gap between the stops), which a single "
+    "harmonic cannot represent; the frequency agrees within 1 %")
+CONNER_HB_JUMP = (
+    "the first-harmonic model puts the jump to the high-frequency branch at 0.468 U_F (the "
+    "low-branch cycle's frozen-gain equivalent system loses stability to the ~9.7 Hz flap "
+    "mode; the high branch appears at its fold at 0.457 U_F), below the 0.50-0.58 U_F of "
+    "the issue and the simulation's 0.53 U_F: the low branch itself never folds nor loses "
+    "its Loeb stability")
+
 #: (case, quantity) -> PASS, UNJUDGED or the reason of a known failure
 EXPECTED: dict[tuple[str, str], str] = {
     ("aero", "cla_ar2"): PASS,
@@ -52,6 +64,10 @@ EXPECTED: dict[tuple[str, str], str] = {
     ("conner1997", "plunge_rms_ratio_max"): PASS,
     ("conner1997", "rms_beta_max_error"): PASS,
     ("conner1997", "rms_alpha_max_error"): PASS,
+    ("conner1997", "harmonic_frequency_error_max"): PASS,
+    ("conner1997", "harmonic_beta_amplitude_error_max"): CONNER_HB_AMPLITUDE,
+    ("conner1997", "harmonic_lco_fold_ratio"): PASS,
+    ("conner1997", "harmonic_branch_jump_ratio"): CONNER_HB_JUMP,
     ("typical_section", "flutter_speed_nondim_ss"): PASS,
     ("typical_section", "flutter_frequency_ratio_ss"): PASS,
     ("typical_section", "divergence_speed_nondim_ss"): PASS,

@@ -76,6 +76,7 @@ References
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -119,13 +120,51 @@ class DescribingFunction:
     gain_db: np.ndarray
 
 
-def _law(element: Element) -> PiecewiseLinear:
-    if isinstance(element, FreePlay):
-        return element.as_piecewise()
-    if isinstance(element, PiecewiseLinear):
-        return element
-    raise ModelError(f"describing_function: expected a FreePlay or PiecewiseLinear element, "
-                     f"got {type(element).__name__}")
+def _law(element: Element) -> tuple[str, tuple[float, ...], tuple[float, ...],
+                                   tuple[float, ...]]:
+    if not isinstance(element, FreePlay | PiecewiseLinear):
+        raise ModelError(f"describing_function: expected a FreePlay or PiecewiseLinear "
+                         f"element, got {type(element).__name__}")
+    return element.label, element.breakpoints, element.slopes, element.values
+
+
+def _one(bps: tuple[float, ...], slopes: tuple[float, ...], values: tuple[float, ...],
+         a: float, b: float, label: str) -> tuple[float, ...]:
+    """(F0, F1, N1, dF0/da, dF0/db, dF1/da, dF1/db, dN1/da, dN1/db) at one (a, b)."""
+    r = bisect.bisect_right(bps, b)
+    k_r = slopes[r]
+    f0, f1, gain = k_r * b + values[r], k_r * a, k_r
+    f0_a, f0_b, f1_a, f1_b, g_a, g_b = 0.0, k_r, k_r, 0.0, 0.0, 0.0
+    pi = math.pi
+    for i, beta in enumerate(bps):
+        dk = slopes[i + 1] - slopes[i]
+        if dk == 0.0:
+            continue
+        sigma = 1.0 if beta > b else -1.0
+        d = -abs(b - beta)            # = sigma (b - beta) <= 0
+        if a > 0.0:
+            x = d / a
+        elif d < 0.0:
+            continue                   # out of reach: contributes nothing
+        else:
+            raise ModelError(f"describing_function({label}): amplitude 0 exactly on the "
+                             f"breakpoint {beta}: the gain is not differentiable in the bias "
+                             "there")
+        if x <= -1.0:
+            continue                   # out of reach
+        asn = math.asin(x)
+        sq = math.sqrt(max(1.0 - x * x, 0.0))
+        f0 += dk * (0.5 * d + (d * asn + a * sq) / pi)
+        f1 += sigma * dk * (0.5 * a + (a * asn + d * sq) / pi)
+        gain += sigma * dk * (0.5 + (asn + x * sq) / pi)
+        f0_a += dk * sq / pi
+        f0_b += sigma * dk * (0.5 + asn / pi)           # d d_i / d b = sigma_i
+        f1_a += sigma * dk * (0.5 + (asn - x * sq) / pi)
+        f1_b += dk * 2.0 * sq / pi
+        g1p = 2.0 * sq / pi                              # d g1 / dx
+        g_a += sigma * dk * g1p * (-x / a)               # dx/da = -x/a
+        g_b += dk * g1p / a                              # dx/db = sigma/a
+    return f0, f1, gain, f0_a, f0_b, f1_a, f1_b, g_a, g_b
 
 
 def describing_function(element: Element, amplitude: ArrayLike, bias: ArrayLike = 0.0
@@ -147,69 +186,21 @@ def describing_function(element: Element, amplitude: ArrayLike, bias: ArrayLike 
         non-finite or negative amplitudes, non-finite biases, or a = 0 exactly on a
         breakpoint (where the gain's derivative in b does not exist).
     """
-    law = _law(element)
+    label, bps, slopes, values = _law(element)
     a = np.asarray(amplitude, dtype=float)
     b = np.asarray(bias, dtype=float)
     if not np.all(np.isfinite(a)) or np.any(a < 0.0):
-        raise ModelError(f"describing_function({law.label}): amplitude must be finite and "
+        raise ModelError(f"describing_function({label}): amplitude must be finite and "
                          f">= 0, got {a.tolist()}")
     if not np.all(np.isfinite(b)):
-        raise ModelError(f"describing_function({law.label}): bias must be finite, got "
+        raise ModelError(f"describing_function({label}): bias must be finite, got "
                          f"{b.tolist()}")
     a, b = np.broadcast_arrays(a, b)
-    a, b = a.astype(float), b.astype(float)
-    bps = np.asarray(law.breakpoints, dtype=float)
-    slopes = np.asarray(law.slopes, dtype=float)
-    values = np.asarray(law.values, dtype=float)
-    r = np.searchsorted(bps, b, side="right")
-    k_r = slopes[r]
-    f0 = k_r * b + values[r]
-    f1 = k_r * a
-    gain = k_r.copy()
-    f0_a = np.zeros_like(a)
-    f0_b = k_r.copy()
-    f1_a = k_r.copy()
-    f1_b = np.zeros_like(a)
-    g_a = np.zeros_like(a)
-    g_b = np.zeros_like(a)
-    pos = a > 0.0
-    safe_a = np.where(pos, a, 1.0)
-    for i, beta in enumerate(bps):
-        dk = slopes[i + 1] - slopes[i]
-        if dk == 0.0:
-            continue
-        sigma = np.where(beta > b, 1.0, -1.0)
-        d = -np.abs(b - beta)
-        # x = d / a in [-inf, 0]; a = 0: -inf off the breakpoint, 0 on it
-        x = np.where(pos, d / safe_a, np.where(d < 0.0, -np.inf, 0.0))
-        inside = x > -1.0
-        xc = np.clip(x, -1.0, 1.0)
-        asn = np.arcsin(xc)
-        sq = np.sqrt(np.maximum(1.0 - xc * xc, 0.0))
-        zero = np.zeros_like(a)
-        r0 = np.where(inside, 0.5 * d + (d * asn + a * sq) / math.pi, zero)
-        r1 = np.where(inside, 0.5 * a + (a * asn + d * sq) / math.pi, zero)
-        r0_d = np.where(inside, 0.5 + asn / math.pi, zero)
-        r0_a = np.where(inside, sq / math.pi, zero)
-        r1_d = np.where(inside, 2.0 * sq / math.pi, zero)
-        r1_a = np.where(inside, 0.5 + (asn - xc * sq) / math.pi, zero)
-        g1 = np.where(inside, 0.5 + (asn + xc * sq) / math.pi, zero)
-        g1p = np.where(inside, 2.0 * sq / math.pi, zero)   # d g1 / dx
-        f0 = f0 + dk * r0
-        f1 = f1 + sigma * dk * r1
-        gain = gain + sigma * dk * g1
-        f0_a = f0_a + dk * r0_a
-        # d_i = sigma_i (b - beta_i): d d_i / d b = sigma_i
-        f0_b = f0_b + sigma * dk * r0_d
-        f1_a = f1_a + sigma * dk * r1_a
-        f1_b = f1_b + dk * r1_d
-        if np.any(~pos & (d == 0.0)):
-            raise ModelError(f"describing_function({law.label}): amplitude 0 exactly on the "
-                             f"breakpoint {beta}: the gain is not differentiable in the bias "
-                             "there")
-        # dx/da = -x/a, dx/db = sigma/a (0 where a = 0 off the breakpoints: g1p = 0)
-        g_a = g_a + np.where(pos, sigma * dk * g1p * (-xc / safe_a), 0.0)
-        g_b = g_b + np.where(pos, dk * g1p / safe_a, 0.0)
-    return DescribingFunction(amplitude=a, bias=b, mean=f0, first=f1, gain=gain,
-                              mean_da=f0_a, mean_db=f0_b, first_da=f1_a, first_db=f1_b,
-                              gain_da=g_a, gain_db=g_b)
+    vals = np.array([_one(bps, slopes, values, float(ai), float(bi), label)
+                     for ai, bi in zip(a.ravel().tolist(), b.ravel().tolist(), strict=True)],
+                    dtype=float).reshape(-1, 9)
+    out = [vals[:, i].reshape(a.shape) for i in range(9)]
+    return DescribingFunction(amplitude=a.astype(float), bias=b.astype(float), mean=out[0],
+                              first=out[1], gain=out[2], mean_da=out[3], mean_db=out[4],
+                              first_da=out[5], first_db=out[6], gain_da=out[7],
+                              gain_db=out[8])

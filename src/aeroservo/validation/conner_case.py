@@ -112,6 +112,7 @@ import numpy as np
 from aeroservo.errors import ModelError
 from aeroservo.models.conner import DISTURBANCE, ConnerSection, build_conner
 from aeroservo.nonlinear.lco import LCO, lco_analysis
+from aeroservo.validation.conner_harmonic import harmonic_rows
 from aeroservo.validation.core import ValidationResult, register, upper_bound
 from aeroservo.validation.data import directory as data_directory
 
@@ -177,7 +178,8 @@ SPEEDS = np.linspace(3.0, 30.0, 136)
 #: reference keys the case needs in parameters.toml [reference]
 REFERENCE_KEYS = ("linear_flutter_speed", "linear_flutter_frequency_hz",
                   "disconnected_flutter_frequency_hz", "lco_frequency_at_0p30_hz",
-                  "lco_onset_ratio_range", "lco_fold_ratio_range")
+                  "lco_onset_ratio_range", "lco_fold_ratio_range",
+                  "harmonic_branch_jump_ratio_range")
 
 
 def data_dir() -> Path:
@@ -550,6 +552,11 @@ def _band(ref: Mapping, key: str) -> tuple[float, float]:
     return round(0.5 * (lo + hi), 12), round(0.5 * (hi - lo), 12)
 
 
+def _range(ref: Mapping, key: str) -> tuple[float, float]:
+    lo, hi = (float(v) for v in ref[key])
+    return lo, hi
+
+
 def _fmt(x: float | None, spec: str = ".4f") -> str:
     return "n/a" if x is None or not math.isfinite(x) else format(x, spec)
 
@@ -735,6 +742,9 @@ def conner_case() -> list[ValidationResult]:
                             f"sweep)" for r in low))
         res = upper_bound(CASE, f"rms_{name}_max_error", err, TOL_RMS[name], "-", note=note)
         out.append(dataclasses.replace(res, series=tuple(rows)) if name == "beta" else res)
+    # -- harmonic balance (issue 15): against the simulation, the fold, the jump
+    out += harmonic_rows(CASE, section, u_f, _range(ref, "lco_fold_ratio_range"),
+                         _range(ref, "harmonic_branch_jump_ratio_range"))
     seconds = time.perf_counter() - t_start
     log.info("%s: %.1f s, %d runs", CASE, seconds, len(up) + len(down))
     return out

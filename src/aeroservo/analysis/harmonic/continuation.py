@@ -287,6 +287,10 @@ def continue_branch(family: Family, start: float, *, frequency_hz: float,
         if a_now < 1e-6 * a_ref:
             stop = "amplitude vanished"
             break
+        if _linear(prob.family(p).elements, sol):
+            stop = ("the elements no longer reach a breakpoint: the branch ends on a neutral "
+                    "oscillation of the linear system they leave (its flutter point)")
+            break
     folds = []
     for k in range(len(sols) - 1):
         if tangents[k][-1] * tangents[k + 1][-1] < 0.0:
@@ -299,6 +303,15 @@ def continue_branch(family: Family, start: float, *, frequency_hz: float,
     return LCOBranch(parameter=parameter, unit=unit, values=vals, solutions=tuple(sols),
                      folds=tuple(folds), elements=tuple(family(float(start)).elements),
                      homogeneous=homogeneous, stop=stop)
+
+
+def _linear(elements: tuple[Element, ...], sol: HarmonicSolution, rtol: float = 1e-6
+            ) -> bool:
+    """Every element's cycle stays within one linear region (to ``rtol`` of its amplitude)."""
+    for e, a, b in zip(elements, sol.amplitudes, sol.offsets, strict=True):
+        if e.breakpoints and a - min(abs(b - x) for x in e.breakpoints) > rtol * a:
+            return False
+    return True
 
 
 def _homogeneous(plant: HarmonicPlant) -> bool:

@@ -71,39 +71,47 @@ class TheodorsenHarmonicPlant:
                              f"got {type(self.element).__name__}")
         if tuple(self.outputs) != DOFS:
             raise ModelError(f"TheodorsenHarmonicPlant: outputs are {DOFS}")
+        p = self.params
+        aero = TheodorsenSection(b=p.b, a=p.a, c=p.c)
+        # the matrices of Q(ik) = A2 (ik)^2 + A1 ik + A0 + C(k) r (s0 + ik s1)^T, once
+        object.__setattr__(self, "_nc", aero.noncirculatory())
+        object.__setattr__(self, "_circ", aero.circulatory())
+        object.__setattr__(self, "_m", p.mass_matrix())
+        object.__setattr__(self, "_b", p.damping_matrix())
+        object.__setattr__(self, "_k", p.stiffness_matrix("disconnected"))
+
+    def _gaf(self, k: float) -> np.ndarray:
+        """Theodorsen's Q(ik) (as :meth:`TheodorsenSection.matrix`)."""
+        a2, a1, a0 = self._nc
+        r, s0, s1 = self._circ
+        ik = 1j * k
+        return (ik * ik * a2 + ik * a1 + a0
+                + complex(theodorsen_function(k)) * np.outer(r, s0 + ik * s1))
 
     @property
     def elements(self) -> tuple[Element, ...]:
         """The flap free play (one element)."""
         return (self.element,)
 
-    @property
-    def _aero(self) -> TheodorsenSection:
-        p = self.params
-        return TheodorsenSection(b=p.b, a=p.a, c=p.c)
-
     def _q(self) -> float:
         return 0.5 * self.params.rho * self.speed * self.speed
 
     def dynamic_matrix(self, omega: float) -> np.ndarray:
         """Z(omega) of the disconnected section (N/m, N m/rad per span)."""
-        p = self.params
         w = float(omega)
-        k = abs(w) * p.b / self.speed
-        return (-w * w * p.mass_matrix() + 1j * w * p.damping_matrix()
-                + p.stiffness_matrix("disconnected") - self._q() * self._aero.matrix(k))
+        k = abs(w) * self.params.b / self.speed
+        return -w * w * self._m + 1j * w * self._b + self._k - self._q() * self._gaf(k)
 
     def _dz(self, omega: float) -> np.ndarray:
         p = self.params
         w = float(omega)
         k = w * p.b / self.speed
-        a2, a1, _ = self._aero.noncirculatory()
-        r, s0, s1 = self._aero.circulatory()
+        a2, a1, _ = self._nc
+        r, s0, s1 = self._circ
         ck = complex(theodorsen_function(k))
         dq = (-2.0 * k * a2 + 1j * a1 + theodorsen_derivative(k) * np.outer(r, s0 + 1j * k * s1)
               + 1j * ck * np.outer(r, s1))
-        return (-2.0 * w * p.mass_matrix() + 1j * p.damping_matrix()
-                - self._q() * (p.b / self.speed) * dq)
+        return -2.0 * w * self._m + 1j * self._b - self._q() * (p.b / self.speed) * dq
 
     def _column(self, omega: float) -> np.ndarray:
         w = float(omega)

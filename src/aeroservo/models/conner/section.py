@@ -20,6 +20,7 @@ from aeroservo._checks import positive_number, real_number
 from aeroservo.aero.theodorsen import TheodorsenSection
 from aeroservo.analysis.flutter import FlutterPoint, RootLocus, flutter_points, root_locus
 from aeroservo.analysis.harmonic import (
+    HarmonicSolution,
     StateSpaceHarmonicPlant,
     harmonic_balance,
     solve_at_amplitude,
@@ -227,6 +228,18 @@ class ConnerSection:
         return TheodorsenHarmonicPlant(self.params, speed, fp)
 
     # ----------------------------------------------------------------------------------------
+    def cycle_state(self, solution: HarmonicSolution, speed: float, phase: float = 0.0
+                    ) -> FloatArray:
+        """A state of the disconnected RFA plant (:meth:`plant`, all states: displacements,
+        rates and the aerodynamic lag states) on the harmonic cycle ``solution`` at
+        ``speed`` (m/s), at phase ``phase`` (rad) of the flap motion: the plant's response to
+        the free-play moment's mean and first harmonic
+        (:meth:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant.cycle_state`), e.g. the
+        ``state=`` of :meth:`simulate` to start a time simulation on the cycle."""
+        plant = self.harmonic_plant(speed, rfa=True)
+        return plant.cycle_state(solution.omega, solution.forces_mean, solution.forces_first,
+                                 phase)
+
     def harmonic_balance(self, speed: float, *, stiffness_ratio: float = 0.09,
                          frequency_hz: float = 4.8) -> HarmonicBalanceLCO:
         """The limit cycle at ``speed`` (m/s) by the describing function on the *exact*

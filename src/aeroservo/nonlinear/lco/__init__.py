@@ -18,7 +18,8 @@ sampling phase).
 """
 
 # A package of one concept per module: results (LCO, Episode), cycles (criteria and cycle
-# measurements), analysis (analyze_lco, lco_analysis), episodes (oscillation_episodes).
+# measurements), analysis (analyze_lco, lco_analysis), episodes (oscillation_episodes),
+# harmonics (first_harmonic).
 # (the classification constants stay importable from here)
 from aeroservo.nonlinear.lco.analysis import analyze_lco, lco_analysis
 from aeroservo.nonlinear.lco.cycles import (  # noqa: F401
@@ -30,6 +31,8 @@ from aeroservo.nonlinear.lco.cycles import (  # noqa: F401
     SUBHARMONIC_SEPARATION,
 )
 from aeroservo.nonlinear.lco.episodes import oscillation_episodes
+from aeroservo.nonlinear.lco.harmonics import first_harmonic
 from aeroservo.nonlinear.lco.results import LCO, Episode
 
-__all__ = ["LCO", "Episode", "analyze_lco", "lco_analysis", "oscillation_episodes"]
+__all__ = ["LCO", "Episode", "analyze_lco", "first_harmonic", "lco_analysis",
+           "oscillation_episodes"]

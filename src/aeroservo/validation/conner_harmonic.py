@@ -1,0 +1,271 @@
+"""The harmonic-balance rows of the ``conner1997`` validation case (issue 15): the
+first-harmonic limit cycles of the section on the exact Theodorsen matrix
+(:mod:`aeroservo.analysis.harmonic`) against the time simulation and the published
+behaviour.
+
+Quantities
+----------
+``harmonic_frequency_error_max``
+    Largest relative difference of the harmonic-balance frequency from the simulated one on
+    the low branch at :data:`COMPARE_SPEEDS` (0.20-0.50 U_F), at most 2 % (issue 15). Each
+    simulation (:meth:`~aeroservo.models.conner.ConnerSection.simulate`, RFA plant, exact
+    event-driven) starts on the harmonic cycle (:meth:`ConnerSection.cycle_state`, the lag
+    states included), runs :data:`DURATION` s and is analysed over its second half
+    (:func:`~aeroservo.nonlinear.lco.analyze_lco`); a run that does not settle on an LCO
+    counts as a failure (NaN).
+``harmonic_beta_amplitude_error_max``
+    Largest relative difference of the harmonic-balance flap amplitude from the *first
+    harmonic* of the simulated flap rotation over the analysed whole cycles
+    (:func:`~aeroservo.nonlinear.lco.first_harmonic`), at most 5 % (issue 15). The choice was
+    made before comparing: the harmonic balance represents the first harmonic only. The note
+    gives the half peak-to-peak too.
+``harmonic_lco_fold_ratio``
+    The fold of the low branch (U/U_F) by pseudo-arclength continuation downwards from
+    0.30 U_F (:func:`~aeroservo.analysis.harmonic.continue_branch`), against 0.14-0.20
+    (``lco_fold_ratio_range``).
+``harmonic_branch_jump_ratio``
+    Where the first-harmonic model predicts the jump from the low to the high-frequency
+    branch: the speed at which the low-branch cycle loses stability to the flap-dominated
+    mode near 10 Hz, i.e. the equivalent linear system with the flap spring frozen at the
+    cycle's describing-function gain N(V) gets a second neutral root
+    (:func:`secondary_crossing`); against 0.50-0.58 U_F
+    (``harmonic_branch_jump_ratio_range``, issue 15; the simulation jumps at about
+    0.53 U_F). The note gives the other first-harmonic landmarks: the low branch neither ends
+    nor folds nor loses its own (Loeb) stability up to 0.65 U_F, and the high-frequency
+    branch appears at its fold.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+
+from aeroservo.analysis.harmonic import (
+    HarmonicSolution,
+    LCOBranch,
+    continue_branch,
+    harmonic_balance,
+)
+from aeroservo.errors import ExtrapolationWarning, ModelError
+from aeroservo.models.conner import FLAP, ConnerSection
+from aeroservo.nonlinear.lco import analyze_lco, first_harmonic
+from aeroservo.validation.core import ValidationResult, upper_bound
+
+__all__ = ["COMPARE_SPEEDS", "HarmonicComparison", "compare_with_simulation",
+           "harmonic_rows", "high_branch", "low_branch", "secondary_crossing"]
+
+#: speeds (U/U_F) of the comparison with the time simulation (issue 15: 0.20-0.50 U_F)
+COMPARE_SPEEDS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
+#: simulated time from the harmonic cycle (s); the second half is analysed
+DURATION = 40.0
+#: tolerances of issue 15
+TOL_FREQUENCY = 0.02
+TOL_AMPLITUDE = 0.05
+#: the low branch: its cycle at 0.30 U_F (guess: 4.8 Hz, 1.22 delta) continued within
+#: these speeds (U/U_F)
+BRANCH_BOUNDS = (0.10, 0.65)
+#: the high-frequency branch is sought at this speed (U/U_F) from 11 Hz, 1.65 delta
+HIGH_START = 0.60
+#: the secondary crossing is sought in this speed range (U/U_F)
+CROSSING_RANGE = (0.30, 0.65)
+
+
+@dataclass(frozen=True)
+class HarmonicComparison:
+    """Harmonic balance and time simulation at one speed of the low branch."""
+
+    u_over_uf: float
+    harmonic: HarmonicSolution
+    status: str
+    frequency_hz: float
+    beta_first_harmonic: float
+    beta_half_peak_to_peak: float
+
+    @property
+    def frequency_error(self) -> float:
+        return self.harmonic.frequency_hz / self.frequency_hz - 1.0
+
+    @property
+    def amplitude_error(self) -> float:
+        return self.harmonic.amplitudes[0] / self.beta_first_harmonic - 1.0
+
+
+def low_branch(section: ConnerSection, u_f: float, *, start: float = 0.30,
+               direction: float = -1.0) -> LCOBranch:
+    """The low-frequency branch from its cycle at ``start`` U/U_F, continued in speed
+    downwards (``direction`` -1) or upwards within :data:`BRANCH_BOUNDS`."""
+    d = section.params.delta
+    return continue_branch(lambda v: section.harmonic_plant(v), start * u_f, frequency_hz=4.8,
+                           amplitudes=[1.22 * d], bounds=(BRANCH_BOUNDS[0] * u_f,
+                                                          BRANCH_BOUNDS[1] * u_f),
+                           direction=direction, step=0.05, max_step=0.2,
+                           case=f"conner1997 low branch from {start} U_F")
+
+
+def high_branch(section: ConnerSection, u_f: float) -> LCOBranch:
+    """The high-frequency branch from its cycle at :data:`HIGH_START` U/U_F, continued
+    downwards through its fold."""
+    d = section.params.delta
+    return continue_branch(lambda v: section.harmonic_plant(v), HIGH_START * u_f,
+                           frequency_hz=11.0, amplitudes=[1.65 * d],
+                           bounds=(BRANCH_BOUNDS[0] * u_f, BRANCH_BOUNDS[1] * u_f),
+                           direction=-1.0, step=0.05, max_step=0.2,
+                           case=f"conner1997 high branch from {HIGH_START} U_F")
+
+
+def compare_with_simulation(section: ConnerSection, u_f: float,
+                            speeds: Sequence[float] = COMPARE_SPEEDS,
+                            duration: float = DURATION) -> list[HarmonicComparison]:
+    """Harmonic balance at each speed (U/U_F, warm-started from the previous one) and the
+    time simulation started on its cycle (module notes)."""
+    d = section.params.delta
+    out = []
+    guess = (4.8, 1.22 * d)
+    for u in speeds:
+        v = float(u) * u_f
+        hb = harmonic_balance(section.harmonic_plant(v), frequency_hz=guess[0],
+                              amplitudes=[guess[1]], case=f"conner1997 at {u} U_F")
+        guess = (hb.frequency_hz, hb.amplitudes[0])
+        res = section.simulate(v, duration=duration, state=section.cycle_state(hb, v))
+        lco = analyze_lco(res.t, res["beta"], output="beta")
+        if lco.status != "lco" or lco.frequency_hz is None:
+            out.append(HarmonicComparison(float(u), hb, lco.status, math.nan, math.nan,
+                                          lco.amplitude))
+            continue
+        _, a1, _ = first_harmonic(res.t, res["beta"], lco.frequency_hz, lco.t_start,
+                                  lco.t_end)
+        out.append(HarmonicComparison(float(u), hb, lco.status, float(lco.frequency_hz), a1,
+                                      lco.amplitude))
+    return out
+
+
+def secondary_crossing(section: ConnerSection, u_f: float,
+                       speed_range: tuple[float, float] = CROSSING_RANGE, step: float = 0.05
+                       ) -> tuple[float, float] | None:
+    """Speed (U/U_F) and frequency (Hz) at which the equivalent linear system of the
+    low-branch cycle gets a second neutral root: :math:`1 = H(\\omega_2) N(V)` with
+    :math:`N(V)` the flap gain of the low-branch cycle at V (exact Theodorsen) and
+    :math:`\\omega_2` away from the cycle's frequency. Bracketed on speeds ``step`` apart by
+    the eigenvalues of the RFA plant closed by the frozen gain (an eigenvalue with positive
+    real part other than the cycle's own, more than 20 % from its frequency), then solved
+    on the exact matrix by Newton (``scipy.optimize.fsolve``) from the bracket's middle.
+    None if no crossing is found in ``speed_range``."""
+    d = section.params.delta
+    guess = [4.8, 1.22 * d]
+
+    def cycle(v: float) -> HarmonicSolution:
+        sol = harmonic_balance(section.harmonic_plant(v), frequency_hz=guess[0],
+                               amplitudes=[guess[1]], case=f"conner1997 at {v:.4g} m/s")
+        guess[:] = [sol.frequency_hz, sol.amplitudes[0]]
+        return sol
+
+    def unstable(u: float) -> list[complex]:
+        v = u * u_f
+        sol = cycle(v)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ExtrapolationWarning)
+            a = section.plant(v, "disconnected").feedback(
+                {(f"M_{FLAP}", f"delta_{FLAP}"): sol.gains[0]}).A
+        ev = np.linalg.eigvals(a)
+        return [complex(e) for e in ev if e.real > 0.0 and e.imag > 0.0
+                and abs(e.imag - sol.omega) > 0.2 * sol.omega]
+
+    us = np.arange(speed_range[0], speed_range[1] + 0.5 * step, step)
+    prev = None
+    for u in us:
+        found = unstable(float(u))
+        if found and prev is not None:
+            w2 = min(e.imag for e in found)
+            mid = 0.5 * (prev + float(u))
+
+            def residual(x: np.ndarray) -> list[float]:
+                v = float(x[0]) * u_f
+                r = 1.0 - complex(section.harmonic_plant(v).harmonic(float(x[1]))[0, 0]) \
+                    * cycle(v).gains[0]
+                return [r.real, r.imag]
+
+            sol, _, ier, _ = scipy.optimize.fsolve(residual, [mid, w2], full_output=True,
+                                                   xtol=1e-12)
+            if ier != 1 or not prev <= sol[0] <= float(u):
+                return None
+            return float(sol[0]), float(sol[1]) / (2.0 * math.pi)
+        prev = None if found else float(u)
+    return None
+
+
+def harmonic_rows(case: str, section: ConnerSection, u_f: float,
+                  fold_range: tuple[float, float], jump_range: tuple[float, float]
+                  ) -> list[ValidationResult]:
+    """The four harmonic-balance rows of the case (module notes)."""
+    d = section.params.delta
+    rows = compare_with_simulation(section, u_f)
+    f_err = [abs(r.frequency_error) for r in rows]
+    a_err = [abs(r.amplitude_error) for r in rows]
+    p_err = [r.harmonic.amplitudes[0] / r.beta_half_peak_to_peak - 1.0 for r in rows]
+    f_max = max(f_err) if all(math.isfinite(e) for e in f_err) else math.nan
+    a_max = max(a_err) if all(math.isfinite(e) for e in a_err) else math.nan
+    detail = "; ".join(
+        f"{r.u_over_uf:.2f}: HB {r.harmonic.frequency_hz:.3f} Hz, "
+        f"{r.harmonic.amplitudes[0] / d:.3f} delta, sim {r.frequency_hz:.3f} Hz ({r.status}), "
+        f"first harmonic {r.beta_first_harmonic / d:.3f} delta, half peak-to-peak "
+        f"{r.beta_half_peak_to_peak / d:.3f} delta" for r in rows)
+    sim_note = (f"harmonic balance (exact Theodorsen) against the simulation started on its "
+                f"cycle ({DURATION:.0f} s, second half analysed) at U/U_F = "
+                f"{', '.join(f'{u:.2f}' for u in COMPARE_SPEEDS)}")
+    out = [
+        upper_bound(case, "harmonic_frequency_error_max", f_max, TOL_FREQUENCY, "-",
+                    note=f"{sim_note}; {detail}"),
+        upper_bound(case, "harmonic_beta_amplitude_error_max", a_max, TOL_AMPLITUDE, "-",
+                    note=(f"HB flap amplitude over the first harmonic of the simulated flap "
+                          f"rotation; over the half peak-to-peak the errors are "
+                          f"{', '.join(f'{e:+.3f}' for e in p_err)}; the flap motion is "
+                          "nearly triangular (free flight across the gap between the stops), "
+                          "which a one-harmonic balance cannot represent")),
+    ]
+    # the fold of the low branch
+    down = low_branch(section, u_f, direction=-1.0)
+    mid, half = 0.5 * (fold_range[0] + fold_range[1]), 0.5 * (fold_range[1] - fold_range[0])
+    if down.folds:
+        f0 = down.folds[0]
+        fold = f0.parameter / u_f
+        fold_note = (f"pseudo-arclength continuation of the low branch from 0.30 U_F down: "
+                     f"fold at {f0.parameter:.4f} m/s, {f0.solution.frequency_hz:.3f} Hz, "
+                     f"beta {f0.solution.amplitudes[0] / d:.4f} delta, N = "
+                     f"{-f0.solution.gains[0] / section.params.K_beta:.4f} K_beta; stable "
+                     f"above it, unstable below (the unstable part ends at the K_beta = 0 "
+                     f"flutter point, {down.values[-1] / u_f:.4f} U_F)")
+    else:
+        fold, fold_note = math.nan, f"no fold found on the low branch ({down.stop})"
+    out.append(ValidationResult(case, "harmonic_lco_fold_ratio", fold, round(mid, 12),
+                                round(half, 12), "U/U_F", absolute=True, note=fold_note))
+    # the jump
+    up = low_branch(section, u_f, direction=1.0)
+    loeb = all(s.stable for s in up.solutions)
+    try:
+        high = high_branch(section, u_f)
+        hf = high.folds[0] if high.folds else None
+    except ModelError:
+        hf = None
+    crossing = secondary_crossing(section, u_f)
+    mid, half = 0.5 * (jump_range[0] + jump_range[1]), 0.5 * (jump_range[1] - jump_range[0])
+    jump = math.nan if crossing is None else crossing[0]
+    note = ("first-harmonic landmarks: the low branch continued up to "
+            f"{up.values[-1] / u_f:.3f} U_F has no fold and is "
+            f"{'stable (Loeb) all along' if loeb else 'not stable all along'}; ")
+    note += ("the high-frequency branch appears at its fold at "
+             f"{hf.parameter / u_f:.4f} U_F ({hf.solution.frequency_hz:.3f} Hz, beta "
+             f"{hf.solution.amplitudes[0] / d:.3f} delta); " if hf is not None else
+             "the high-frequency branch's fold was not found; ")
+    note += ("the low-branch cycle loses stability to the flap mode at "
+             f"{crossing[1]:.3f} Hz at {crossing[0]:.4f} U_F (equivalent linear system with "
+             "the flap gain frozen at N(V)): the predicted jump"
+             if crossing is not None else "no secondary crossing found")
+    note += "; the time simulation jumps at about 0.53 U_F, the experiment at 0.556-0.579"
+    out.append(ValidationResult(case, "harmonic_branch_jump_ratio", jump, round(mid, 12),
+                                round(half, 12), "U/U_F", absolute=True, note=note))
+    return out
