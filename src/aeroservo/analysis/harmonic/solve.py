@@ -88,14 +88,14 @@ def harmonic_derivative(plant: HarmonicPlant, omega: float, *, outputs: bool = F
                         ) -> np.ndarray:
     """dH/domega of ``plant`` (or dG/domega with ``outputs``): the plant's own
     ``harmonic_derivative`` / ``output_harmonic_derivative`` if it has one, otherwise central
-    differences with one Richardson step, :math:`(4D(h/2) - D(h))/3`, :math:`h = 10^{-3}
+    differences with one Richardson step, :math:`(4D(h/2) - D(h))/3`, :math:`h = 10^{-4}
     \\omega` (truncation error :math:`O(h^4)`)."""
     name = "output_harmonic_derivative" if outputs else "harmonic_derivative"
     own = getattr(plant, name, None)
     if callable(own):
         return np.asarray(own(omega), dtype=complex)
     f = plant.output_harmonic if outputs else plant.harmonic
-    h = 1e-3 * omega
+    h = 1e-4 * omega
 
     def central(step: float) -> np.ndarray:
         return (np.asarray(f(omega + step)) - np.asarray(f(omega - step))) / (2.0 * step)
