@@ -205,7 +205,7 @@ def _correct(prob: _Problem, xs0: np.ndarray, t: np.ndarray, sigma: float, tol: 
 def _point(prob: _Problem, extra: tuple, norm: float, labels: tuple[str, ...]
            ) -> HarmonicSolution:
     pl, x, jac, info = extra
-    return _solution(pl, prob.lay, x, jac, info, norm, 0, labels)
+    return _solution(pl, prob.lay, x, jac, info, norm, 0, labels, prob.scale)
 
 
 def continue_branch(family: Family, start: float, *, frequency_hz: float,
@@ -428,7 +428,8 @@ def scale_element(element: Element, factor: float) -> Element:
 def _scale_solution(s: HarmonicSolution, g: float) -> HarmonicSolution:
     n = len(s.elements)
     jac = s.jacobian.copy()
-    # x = (omega, a_r, z..., b...): a_r and b scale with g, the residual does not
+    # x = (omega, a_r, z..., b...): a_r and b scale with g; the residual does not (its mean
+    # rows are divided by mean_scale, which scales with g too)
     jac[:, 1] /= g
     jac[:, 2 * n:] /= g
     return dataclasses.replace(
@@ -436,7 +437,8 @@ def _scale_solution(s: HarmonicSolution, g: float) -> HarmonicSolution:
         forces_mean=tuple(g * v for v in s.forces_mean),
         forces_first=tuple(g * v for v in s.forces_first),
         output_amplitudes=tuple(g * v for v in s.output_amplitudes),
-        output_means=tuple(g * v for v in s.output_means), jacobian=jac)
+        output_means=tuple(g * v for v in s.output_means), jacobian=jac,
+        mean_scale=g * s.mean_scale)
 
 
 def scale_branch(branch: LCOBranch, factor: float) -> LCOBranch:

@@ -128,6 +128,7 @@ class HarmonicSolution:
     iterations : Newton iterations taken.
     unknowns : names of the unknowns (columns of ``jacobian``).
     jacobian : dR/dx at the solution, (3n, 3n).
+    mean_scale : s_ref, the scale dividing the mean equations (their rows of ``jacobian``).
     growth_rate : d sigma / d ln a_r (1/s): < 0 stable, > 0 unstable (module notes).
     """
 
@@ -150,6 +151,7 @@ class HarmonicSolution:
     iterations: int
     unknowns: tuple[str, ...]
     jacobian: np.ndarray = field(repr=False)
+    mean_scale: float = 1.0
     growth_rate: float = math.nan
 
     @property
@@ -426,7 +428,7 @@ def _newton(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, scale: float,
         raise ModelError(f"harmonic balance{where}: no convergence after {it} Newton "
                          f"iterations (residual {norm:.3g} > {tol:.1g}; {_describe(lay, x)})")
     log.debug("harmonic balance%s: %d iterations, residual %.2e", where, it, norm)
-    return _solution(plant, lay, x, jac, info, norm, it, labels)
+    return _solution(plant, lay, x, jac, info, norm, it, labels, scale)
 
 
 def _describe(lay: _Layout, x: np.ndarray) -> str:
@@ -437,7 +439,8 @@ def _describe(lay: _Layout, x: np.ndarray) -> str:
 
 
 def _solution(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, jac: np.ndarray, info: dict,
-              norm: float, it: int, labels: tuple[str, ...]) -> HarmonicSolution:
+              norm: float, it: int, labels: tuple[str, ...], scale: float
+              ) -> HarmonicSolution:
     omega, a_ref, z, b = info["omega"], info["a_ref"], info["z"], info["b"]
     a = info["a"]
     stuck = a <= STUCK * float(np.max(a))
@@ -466,5 +469,5 @@ def _solution(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, jac: np.ndarray
         output_phases=tuple(float(v) for v in o_ph),
         output_means=tuple(float(v) for v in o_mean),
         residual=norm, converged=True, iterations=it,
-        unknowns=lay.names(labels), jacobian=jac,
+        unknowns=lay.names(labels), jacobian=jac, mean_scale=scale,
         growth_rate=_growth_rate(jac, lay.n, a_ref))
