@@ -58,8 +58,9 @@ def test_branch_folds_once_and_stability_changes_there(branch, section):
     # the unstable part ends at the disconnected (K_beta = 0) flutter point, amplitude = gap
     d = section.params.delta
     v0, _f0 = section.equivalent_flutter(0.0)
-    assert branch.solutions[-1].amplitudes[0] == pytest.approx(d, rel=1e-3)
-    assert branch.values[-1] == pytest.approx(v0, rel=1e-3)
+    assert branch.solutions[-1].amplitudes[0] == pytest.approx(d, rel=2e-3)
+    assert "no longer reach a breakpoint" in branch.stop
+    assert branch.values[-1] == pytest.approx(v0, rel=2e-3)
 
 
 def _fate(section, v, sol, factor):

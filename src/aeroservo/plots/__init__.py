@@ -15,7 +15,8 @@ this package does not import it, and the numerical modules never import this one
 Modules, one per figure family: :mod:`~aeroservo.plots.modes` (mode shapes),
 :mod:`~aeroservo.plots.aero` (GAF and RFA fits), :mod:`~aeroservo.plots.flutter` (root loci,
 V-g/V-f, configuration grids), :mod:`~aeroservo.plots.time_histories` (time histories,
-maneuvers), :mod:`~aeroservo.plots.lco` (LCO RMS and amplitude against speed); the shared
+maneuvers), :mod:`~aeroservo.plots.lco` (LCO RMS and amplitude against speed),
+:mod:`~aeroservo.plots.lco_branches` (harmonic-balance LCO branches); the shared
 figure and file handling in :mod:`~aeroservo.plots._figures`.
 
 Conventions (those of :mod:`aeroservo.analysis.flutter`): the real part
@@ -28,6 +29,7 @@ from aeroservo.plots._figures import DPI, save_figure
 from aeroservo.plots.aero import plot_gaf_fit, plot_rfa_fit
 from aeroservo.plots.flutter import plot_flutter_cases, plot_root_locus, plot_vg_vf
 from aeroservo.plots.lco import plot_lco_amplitude, plot_lco_rms
+from aeroservo.plots.lco_branches import plot_lco_branches
 from aeroservo.plots.modes import plot_mode_shape
 from aeroservo.plots.time_histories import plot_maneuver, plot_time_histories
 
@@ -36,6 +38,7 @@ __all__ = [
     "plot_flutter_cases",
     "plot_gaf_fit",
     "plot_lco_amplitude",
+    "plot_lco_branches",
     "plot_lco_rms",
     "plot_maneuver",
     "plot_mode_shape",

@@ -67,8 +67,8 @@ from aeroservo.analysis.harmonic.solve import (
 from aeroservo.errors import ModelError
 from aeroservo.nonlinear.elements import Element, FreePlay, PiecewiseLinear
 
-__all__ = ["Fold", "LCOBranch", "continue_branch", "scale_branch", "scale_element",
-           "solve_at_amplitude"]
+__all__ = ["Fold", "LCOBranch", "continue_branch", "join_branches", "scale_branch",
+           "scale_element", "solve_at_amplitude"]
 
 log = logging.getLogger(__name__)
 
@@ -305,13 +305,28 @@ def continue_branch(family: Family, start: float, *, frequency_hz: float,
                      homogeneous=homogeneous, stop=stop)
 
 
-def _linear(elements: tuple[Element, ...], sol: HarmonicSolution, rtol: float = 1e-6
+def _linear(elements: tuple[Element, ...], sol: HarmonicSolution, rtol: float = 1e-3
             ) -> bool:
     """Every element's cycle stays within one linear region (to ``rtol`` of its amplitude)."""
     for e, a, b in zip(elements, sol.amplitudes, sol.offsets, strict=True):
         if e.breakpoints and a - min(abs(b - x) for x in e.breakpoints) > rtol * a:
             return False
     return True
+
+
+def join_branches(down: LCOBranch, up: LCOBranch) -> LCOBranch:
+    """One branch from two continuations of the same start point in opposite directions:
+    ``down`` reversed, then ``up`` without its first point (the shared start)."""
+    if not (down.solutions and up.solutions) or down.values[0] != up.values[0]:
+        raise ModelError("join_branches: the two branches must start at the same point")
+    n = len(down.solutions)
+    folds = [dataclasses.replace(f, after=n - 2 - f.after) for f in reversed(down.folds)]
+    folds += [dataclasses.replace(f, after=n - 1 + f.after) for f in up.folds]
+    return dataclasses.replace(
+        up, values=(*reversed(down.values), *up.values[1:]),
+        solutions=(*reversed(down.solutions), *up.solutions[1:]), folds=tuple(folds),
+        homogeneous=down.homogeneous and up.homogeneous,
+        stop=f"low end: {down.stop}; high end: {up.stop}")
 
 
 def _homogeneous(plant: HarmonicPlant) -> bool:

@@ -1,0 +1,235 @@
+"""``aeroservo lco predict MODEL|CASE``: LCO branches by harmonic balance and continuation.
+
+A model name selects a *branch builder* (:data:`BUILDERS`, :func:`register_builder`): a
+function ``(request) -> list[NamedBranch]`` that computes the branches of that model over
+the requested speed range. ``conner1997`` (the typical section) is built in; other models
+(aircraft and case files) go to :func:`aircraft_branches`, which a harmonic-balance plant of
+the aircraft replaces (issue 15).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from aeroservo._atomic import atomic_files
+from aeroservo.cli.app import console, json_text, option_number
+from aeroservo.cli.lco import lco_app
+from aeroservo.errors import ModelError
+
+__all__ = ["BUILDERS", "NamedBranch", "PredictRequest", "aircraft_branches", "predict",
+           "register_builder"]
+
+#: the typical section's flutter speed (flap connected), the U_F of --ratio (m/s)
+CONNER_U_F = 23.9
+
+
+@dataclass(frozen=True)
+class PredictRequest:
+    """What ``lco predict`` asks a builder for: the model, the speed range (m/s), the
+    free-play half-gap (rad, None: the model's) and U_F (m/s, for ratios)."""
+
+    model: str
+    speed_min: float
+    speed_max: float
+    gap: float | None
+
+
+@dataclass(frozen=True)
+class NamedBranch:
+    """A computed branch (:class:`~aeroservo.analysis.harmonic.LCOBranch`) with a name,
+    the scale of its amplitudes for display (e.g. 1/gap) and a note (how it was made)."""
+
+    name: str
+    branch: object
+    note: str = ""
+
+
+Builder = Callable[[PredictRequest], tuple[list[NamedBranch], dict]]
+
+#: model name -> branch builder
+BUILDERS: dict[str, Builder] = {}
+
+
+def register_builder(name: str, builder: Builder) -> None:
+    """Make ``aeroservo lco predict NAME`` use ``builder``."""
+    BUILDERS[name] = builder
+
+
+def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
+    """Aircraft models and case files: not available yet (the aircraft's harmonic-balance
+    plant is issue 15's UAV part); the model name is checked first."""
+    from aeroservo.cli.app import resolve_aircraft
+
+    resolve_aircraft(request.model, "lco predict")
+    raise ModelError(f"lco predict: {request.model}: harmonic balance of aircraft models is "
+                     "not yet available (only the typical section conner1997)")
+
+
+def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
+    """The Conner section's low-frequency branch (from its cycle at 0.30 U_F, or the nearest
+    speed of the range, continued down and up) and the high-frequency one (from 0.60 U_F,
+    when in range), computed for the model's gap and scaled to the requested one
+    (:func:`~aeroservo.analysis.harmonic.scale_branch`: no preload, amplitude proportional
+    to the gap)."""
+    from aeroservo.analysis.harmonic import (
+        continue_branch,
+        harmonic_balance,
+        join_branches,
+        scale_branch,
+    )
+    from aeroservo.models.conner import build_conner
+
+    section = build_conner()
+    d = section.params.delta
+    lo, hi = request.speed_min, request.speed_max
+    try:
+        section.plant(hi, "disconnected")
+        section.plant(lo, "disconnected")
+    except ModelError as exc:
+        raise ModelError(f"lco predict: speed range {lo:g}-{hi:g} m/s: {exc}") from None
+    fam = section.harmonic_plant
+    out: list[NamedBranch] = []
+    for name, u0, f0, a0 in (("low-frequency", 0.30, 4.8, 1.22), ("high-frequency", 0.60,
+                                                                    11.0, 1.65)):
+        start = min(max(u0 * CONNER_U_F, lo), hi)
+        try:
+            sol = harmonic_balance(fam(start), frequency_hz=f0, amplitudes=[a0 * d])
+        except ModelError:
+            continue
+        if abs(sol.frequency_hz - f0) > 0.3 * f0:
+            continue                     # another branch's cycle
+        parts = {}
+        for direction in (-1.0, 1.0):
+            if (direction < 0 and start <= lo) or (direction > 0 and start >= hi):
+                continue
+            parts[direction] = continue_branch(
+                fam, start, frequency_hz=sol.frequency_hz, amplitudes=list(sol.amplitudes),
+                bounds=(lo, hi), direction=direction, step=0.05, max_step=0.2,
+                case=f"conner1997 {name} branch")
+        br = (join_branches(parts[-1.0], parts[1.0]) if len(parts) == 2
+              else next(iter(parts.values())))
+        note = f"continued from {start:.4g} m/s ({br.stop})"
+        if request.gap is not None and request.gap != d:
+            br = scale_branch(br, request.gap / d)
+            note += (f"; computed for the model's gap {math.degrees(d):.3f} deg and scaled "
+                     f"to {math.degrees(request.gap):.3f} deg (gap scaling)")
+        out.append(NamedBranch(name, br, note))
+    gap = d if request.gap is None else request.gap
+    return out, {"u_f": CONNER_U_F, "gap_deg": math.degrees(gap), "element": "delta_flap",
+                 "outputs": ["h", "alpha", "beta"]}
+
+
+register_builder("conner1997", _conner_branches)
+
+
+def _branch_doc(nb: NamedBranch, u_f: float | None) -> dict:
+    br = nb.branch
+    pts = []
+    for v, s in zip(br.values, br.solutions, strict=True):
+        pts.append({
+            "speed": v, "u_over_uf": None if u_f is None else v / u_f,
+            "frequency_hz": s.frequency_hz,
+            "amplitudes_deg": {e: math.degrees(a) for e, a in zip(s.elements, s.amplitudes,
+                                                                   strict=True)},
+            "offsets_deg": {e: math.degrees(b) for e, b in zip(s.elements, s.offsets,
+                                                                strict=True)},
+            "outputs": {o: {"amplitude": a, "mean": m} for o, a, m in
+                        zip(s.outputs, s.output_amplitudes, s.output_means, strict=True)},
+            "stable": s.stable, "growth_rate": s.growth_rate})
+    folds = [{"speed": f.parameter, "u_over_uf": None if u_f is None else f.parameter / u_f,
+              "frequency_hz": f.solution.frequency_hz,
+              "amplitudes_deg": [math.degrees(a) for a in f.solution.amplitudes]}
+             for f in br.folds]
+    return {"name": nb.name, "note": nb.note, "stop": br.stop, "points": pts, "folds": folds}
+
+
+@lco_app.command()
+def predict(
+    model: Annotated[str, typer.Argument(help="'conner1997' (typical section); aircraft "
+                                              "models and case files later")],
+    speed_min: Annotated[float, typer.Option(
+        "--speed-min", help="lowest airspeed, m/s (or U/U_F with --ratio)")] = 3.0,
+    speed_max: Annotated[float, typer.Option(
+        "--speed-max", help="highest airspeed, m/s (or U/U_F with --ratio)")] = 15.0,
+    ratio: Annotated[bool, typer.Option(
+        "--ratio", help="the speeds are U/U_F (conner1997: U_F = 23.9 m/s)")] = False,
+    gap_deg: Annotated[float | None, typer.Option(
+        "--gap-deg", help="free-play half-gap, deg (default: the model's; conner1997 2.12)")
+    ] = None,
+    plot: Annotated[str | None, typer.Option(
+        help="write the branches' figure (PNG)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+) -> None:
+    """LCO branches by harmonic balance: amplitude and frequency against airspeed, stable and
+    unstable parts (describing-function criterion), folds.
+
+    The first-harmonic balance of the plant closed by its free-play elements, continued in
+    speed by pseudo-arclength continuation (:mod:`aeroservo.analysis.harmonic`).
+    conner1997: on the exact Theodorsen matrix; the low-frequency (about 5 Hz) and
+    high-frequency (about 10-11 Hz) branches.
+    """
+    lo = option_number("lco predict", "--speed-min", speed_min, positive=True)
+    hi = option_number("lco predict", "--speed-max", speed_max, positive=True)
+    if not hi > lo:
+        raise ModelError(f"lco predict: empty speed range: --speed-min {lo:g} must be below "
+                         f"--speed-max {hi:g}")
+    gap = None
+    if gap_deg is not None:
+        gap = math.radians(option_number("lco predict", "--gap-deg", gap_deg, positive=True,
+                                         maximum=45.0, unit="deg"))
+    builder = BUILDERS.get(model, aircraft_branches)
+    if ratio:
+        if model != "conner1997":
+            raise ModelError("lco predict: --ratio needs a model with a reference flutter "
+                             "speed U_F (conner1997)")
+        lo, hi = lo * CONNER_U_F, hi * CONNER_U_F
+    t0 = time.perf_counter()
+    branches, info = builder(PredictRequest(model, lo, hi, gap))
+    seconds = time.perf_counter() - t0
+    u_f = info.get("u_f")
+    with atomic_files(plot) as (plot_tmp,):
+        if plot_tmp and branches:
+            from aeroservo.plots import plot_lco_branches
+
+            scale = 1.0 if u_f is None else 1.0 / u_f
+            plot_lco_branches([b.branch for b in branches], path=plot_tmp,
+                              amplitude_scale=180.0 / math.pi,
+                              amplitude_label=f"{info.get('element', 'element')} amplitude, deg",
+                              parameter_scale=scale,
+                              parameter_label="U/U_F" if u_f else None,
+                              names=[b.name for b in branches],
+                              title=f"{model}: LCO branches by harmonic balance")
+        elif plot_tmp:
+            raise ModelError(f"lco predict: no LCO branch in {lo:g}-{hi:g} m/s: nothing to "
+                             "plot")
+    doc = {"model": model, "speed_range": [lo, hi], "seconds": seconds, **info,
+           "branches": [_branch_doc(b, u_f) for b in branches]}
+    if as_json:
+        typer.echo(json_text(doc))
+        return
+    if not branches:
+        console().print(f"{model}: no LCO branch found in {lo:g}-{hi:g} m/s")
+        return
+    for b in doc["branches"]:
+        table = Table(title=f"{model}: {b['name']} branch ({b['note']})")
+        for c in ("speed, m/s", "U/U_F", "frequency, Hz", "amplitude, deg", "stable"):
+            table.add_column(c, justify="right")
+        for p in b["points"]:
+            table.add_row(f"{p['speed']:.4f}",
+                          "" if p["u_over_uf"] is None else f"{p['u_over_uf']:.4f}",
+                          f"{p['frequency_hz']:.4f}",
+                          ", ".join(f"{v:.4f}" for v in p["amplitudes_deg"].values()),
+                          "yes" if p["stable"] else "no")
+        console().print(table)
+        for f in b["folds"]:
+            console().print(f"fold at {f['speed']:.4f} m/s"
+                            + ("" if f["u_over_uf"] is None else f" ({f['u_over_uf']:.4f} U_F)")
+                            + f", {f['frequency_hz']:.4f} Hz, amplitude "
+                            + ", ".join(f"{a:.4f}" for a in f["amplitudes_deg"]) + " deg")
