@@ -145,3 +145,26 @@ def test_bad_bounds(section):
     with pytest.raises(ModelError, match="bounds"):
         continue_branch(lambda v: section.harmonic_plant(v), 7.0, frequency_hz=4.8,
                         amplitudes=[0.04], bounds=(8.0, 10.0))
+
+
+@pytest.mark.parametrize("u", [0.55, 0.60])
+def test_high_branch_stable_points_hold(section, u):
+    d = section.params.delta
+    v = u * U_F
+    sol = harmonic_balance(section.harmonic_plant(v), frequency_hz=10.9, amplitudes=[1.6 * d])
+    assert sol.stable and sol.frequency_hz > 10.0
+    below, above = _fate(section, v, sol, 0.9), _fate(section, v, sol, 1.1)
+    assert below[0] == above[0] == "lco"
+    assert below[1] == pytest.approx(above[1], rel=1e-3)
+    assert below[1] == pytest.approx(sol.amplitudes[0], rel=0.05)
+
+
+def test_high_branch_unstable_point_is_left(section):
+    d = section.params.delta
+    v = 0.56 * U_F
+    sol = harmonic_balance(section.harmonic_plant(v), frequency_hz=9.0, amplitudes=[1.06 * d])
+    assert not sol.stable and sol.frequency_hz < 9.5
+    for factor in (0.9, 1.1):
+        status, amp = _fate(section, v, sol, factor)
+        # both leave the cycle for the stable high-frequency one (about 1.6 delta, 10.8 Hz)
+        assert status == "lco" and amp > 1.4 * sol.amplitudes[0]
