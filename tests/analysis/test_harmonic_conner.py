@@ -31,19 +31,26 @@ def test_frequency_within_2_percent_of_the_simulation(rows):
     assert [r.u_over_uf for r in rows] == list(COMPARE_SPEEDS)
     assert all(r.status == "lco" for r in rows)
     for r in rows:
-        assert abs(r.frequency_error) <= 0.02, r
-        assert r.harmonic.stable
+        assert abs(r.frequency_error) <= 0.02, r        # harmonics 1-5
+        assert abs(r.frequency_error_one) <= 0.02, r    # one harmonic
+        assert r.harmonic.stable and r.multi.stable
 
 
-@pytest.mark.xfail(strict=True, reason="one harmonic: the flap's nearly triangular motion "
-                   "makes the HB amplitude 12-14 % above the simulated first harmonic")
 def test_beta_amplitude_within_5_percent_of_the_simulated_first_harmonic(rows):
+    # the first harmonic of the balance with harmonics 1-5 against the simulated one
     for r in rows:
         assert abs(r.amplitude_error) <= 0.05, r
 
 
+@pytest.mark.xfail(strict=True, reason="one harmonic: the flap's nearly triangular motion "
+                   "makes the HB amplitude 12-14 % above the simulated first harmonic")
+def test_one_harmonic_beta_amplitude_within_5_percent(rows):
+    for r in rows:
+        assert abs(r.amplitude_error_one) <= 0.05, r
+
+
 def test_beta_amplitude_lies_between_first_harmonic_and_half_peak_to_peak(rows):
-    # the physical bracket of a first-harmonic amplitude for this waveform (not a tolerance)
+    # the one-harmonic amplitude: between the two measures of the simulated waveform
     for r in rows:
         assert r.beta_first_harmonic < r.harmonic.amplitudes[0] < r.beta_half_peak_to_peak
 

@@ -31,7 +31,8 @@ CONNER_HB_AMPLITUDE = (
     "the one-harmonic balance gives a flap amplitude 12-14 % above the first harmonic of the "
     "simulated flap rotation (and 5-7 % below its half peak-to-peak): the flap's motion is "
     "nearly triangular (free flight across the gap between the stops), which a single "
-    "harmonic cannot represent; the frequency agrees within 1 %")
+    "harmonic cannot represent; with harmonics 1-5 the amplitude agrees within 1 % "
+    "(harmonic_beta_amplitude_error_max)")
 CONNER_HB_JUMP = (
     "the first-harmonic model puts the jump to the high-frequency branch at 0.468 U_F (the "
     "low-branch cycle's frozen-gain equivalent system loses stability to the ~9.7 Hz flap "
@@ -65,7 +66,8 @@ EXPECTED: dict[tuple[str, str], str] = {
     ("conner1997", "rms_beta_max_error"): PASS,
     ("conner1997", "rms_alpha_max_error"): PASS,
     ("conner1997", "harmonic_frequency_error_max"): PASS,
-    ("conner1997", "harmonic_beta_amplitude_error_max"): CONNER_HB_AMPLITUDE,
+    ("conner1997", "harmonic_beta_amplitude_error_max"): PASS,
+    ("conner1997", "harmonic1_beta_amplitude_error_max"): CONNER_HB_AMPLITUDE,
     ("conner1997", "harmonic_lco_fold_ratio"): PASS,
     ("conner1997", "harmonic_branch_jump_ratio"): CONNER_HB_JUMP,
     ("typical_section", "flutter_speed_nondim_ss"): PASS,

@@ -6,7 +6,8 @@ behaviour.
 Quantities
 ----------
 ``harmonic_frequency_error_max``
-    Largest relative difference of the harmonic-balance frequency from the simulated one on
+    Largest relative difference of the harmonic-balance frequency (harmonics
+    1-:data:`HARMONICS`) from the simulated one on
     the low branch at :data:`COMPARE_SPEEDS` (0.20-0.50 U_F), at most 2 % (issue 15). Each
     simulation (:meth:`~aeroservo.models.conner.ConnerSection.simulate`, RFA plant, exact
     event-driven) starts on the harmonic cycle (:meth:`ConnerSection.cycle_state`, the lag
@@ -14,11 +15,16 @@ Quantities
     (:func:`~aeroservo.nonlinear.lco.analyze_lco`); a run that does not settle on an LCO
     counts as a failure (NaN).
 ``harmonic_beta_amplitude_error_max``
-    Largest relative difference of the harmonic-balance flap amplitude from the *first
+    Largest relative difference of the harmonic-balance flap amplitude (the first harmonic
+    of the balance with harmonics 1-:data:`HARMONICS`,
+    :func:`~aeroservo.analysis.harmonic.multi_harmonic_balance`) from the *first
     harmonic* of the simulated flap rotation over the analysed whole cycles
-    (:func:`~aeroservo.nonlinear.lco.first_harmonic`), at most 5 % (issue 15). The choice was
-    made before comparing: the harmonic balance represents the first harmonic only. The note
-    gives the half peak-to-peak too.
+    (:func:`~aeroservo.nonlinear.lco.first_harmonic`), at most 5 % (issue 15). The choice of
+    the simulated quantity was made before comparing: the first harmonic is what a harmonic
+    balance represents. ``harmonic_frequency_error_max`` is that balance's frequency too.
+``harmonic1_beta_amplitude_error_max``
+    The same for the one-harmonic balance (the describing function of the branches and the
+    continuation), at most 5 %; the note gives its errors over the half peak-to-peak.
 ``harmonic_lco_fold_ratio``
     The fold of the low branch (U/U_F) by pseudo-arclength continuation downwards from
     0.30 U_F (:func:`~aeroservo.analysis.harmonic.continue_branch`), against 0.14-0.20
@@ -48,8 +54,10 @@ import scipy.optimize
 from aeroservo.analysis.harmonic import (
     HarmonicSolution,
     LCOBranch,
+    MultiHarmonicSolution,
     continue_branch,
     harmonic_balance,
+    multi_harmonic_balance,
 )
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.models.conner import FLAP, ConnerSection
@@ -63,6 +71,9 @@ __all__ = ["COMPARE_SPEEDS", "HarmonicComparison", "compare_with_simulation",
 COMPARE_SPEEDS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
 #: simulated time from the harmonic cycle (s); the second half is analysed
 DURATION = 40.0
+#: harmonics (orders 1..HARMONICS) of the balance compared with the simulation: the first
+#: harmonic of the flap changes by 0.3 % from 5 to 9 (it is 12-14 % off with one)
+HARMONICS = 5
 #: tolerances of issue 15
 TOL_FREQUENCY = 0.02
 TOL_AMPLITUDE = 0.05
@@ -81,6 +92,7 @@ class HarmonicComparison:
 
     u_over_uf: float
     harmonic: HarmonicSolution
+    multi: MultiHarmonicSolution
     status: str
     frequency_hz: float
     beta_first_harmonic: float
@@ -88,10 +100,22 @@ class HarmonicComparison:
 
     @property
     def frequency_error(self) -> float:
-        return self.harmonic.frequency_hz / self.frequency_hz - 1.0
+        """Of the balance with :data:`HARMONICS` harmonics."""
+        return self.multi.frequency_hz / self.frequency_hz - 1.0
 
     @property
     def amplitude_error(self) -> float:
+        """First harmonic of the balance with :data:`HARMONICS` harmonics."""
+        return self.multi.amplitudes[0] / self.beta_first_harmonic - 1.0
+
+    @property
+    def frequency_error_one(self) -> float:
+        """Of the one-harmonic balance (describing function)."""
+        return self.harmonic.frequency_hz / self.frequency_hz - 1.0
+
+    @property
+    def amplitude_error_one(self) -> float:
+        """Of the one-harmonic balance (describing function)."""
         return self.harmonic.amplitudes[0] / self.beta_first_harmonic - 1.0
 
 
@@ -128,19 +152,22 @@ def compare_with_simulation(section: ConnerSection, u_f: float,
     guess = (4.8, 1.22 * d)
     for u in speeds:
         v = float(u) * u_f
-        hb = harmonic_balance(section.harmonic_plant(v), frequency_hz=guess[0],
-                              amplitudes=[guess[1]], case=f"conner1997 at {u} U_F")
+        plant = section.harmonic_plant(v)
+        hb = harmonic_balance(plant, frequency_hz=guess[0], amplitudes=[guess[1]],
+                              case=f"conner1997 at {u} U_F")
+        multi = multi_harmonic_balance(plant, hb, harmonics=HARMONICS,
+                                       case=f"conner1997 at {u} U_F")
         guess = (hb.frequency_hz, hb.amplitudes[0])
         res = section.simulate(v, duration=duration, state=section.cycle_state(hb, v))
         lco = analyze_lco(res.t, res["beta"], output="beta")
         if lco.status != "lco" or lco.frequency_hz is None:
-            out.append(HarmonicComparison(float(u), hb, lco.status, math.nan, math.nan,
+            out.append(HarmonicComparison(float(u), hb, multi, lco.status, math.nan, math.nan,
                                           lco.amplitude))
             continue
         _, a1, _ = first_harmonic(res.t, res["beta"], lco.frequency_hz, lco.t_start,
                                   lco.t_end)
-        out.append(HarmonicComparison(float(u), hb, lco.status, float(lco.frequency_hz), a1,
-                                      lco.amplitude))
+        out.append(HarmonicComparison(float(u), hb, multi, lco.status,
+                                      float(lco.frequency_hz), a1, lco.amplitude))
     return out
 
 
@@ -201,31 +228,43 @@ def secondary_crossing(section: ConnerSection, u_f: float,
 def harmonic_rows(case: str, section: ConnerSection, u_f: float,
                   fold_range: tuple[float, float], jump_range: tuple[float, float]
                   ) -> list[ValidationResult]:
-    """The four harmonic-balance rows of the case (module notes)."""
+    """The five harmonic-balance rows of the case (module notes)."""
     d = section.params.delta
     rows = compare_with_simulation(section, u_f)
-    f_err = [abs(r.frequency_error) for r in rows]
-    a_err = [abs(r.amplitude_error) for r in rows]
+
+    def worst(errors: list[float]) -> float:
+        return max(abs(e) for e in errors) if all(math.isfinite(e) for e in errors) \
+            else math.nan
+
     p_err = [r.harmonic.amplitudes[0] / r.beta_half_peak_to_peak - 1.0 for r in rows]
-    f_max = max(f_err) if all(math.isfinite(e) for e in f_err) else math.nan
-    a_max = max(a_err) if all(math.isfinite(e) for e in a_err) else math.nan
     detail = "; ".join(
-        f"{r.u_over_uf:.2f}: HB {r.harmonic.frequency_hz:.3f} Hz, "
-        f"{r.harmonic.amplitudes[0] / d:.3f} delta, sim {r.frequency_hz:.3f} Hz ({r.status}), "
-        f"first harmonic {r.beta_first_harmonic / d:.3f} delta, half peak-to-peak "
-        f"{r.beta_half_peak_to_peak / d:.3f} delta" for r in rows)
-    sim_note = (f"harmonic balance (exact Theodorsen) against the simulation started on its "
-                f"cycle ({DURATION:.0f} s, second half analysed) at U/U_F = "
+        f"{r.u_over_uf:.2f}: sim {r.frequency_hz:.4f} Hz ({r.status}), first harmonic "
+        f"{r.beta_first_harmonic / d:.4f} delta, half peak-to-peak "
+        f"{r.beta_half_peak_to_peak / d:.4f} delta; {HARMONICS} harmonics "
+        f"{r.multi.frequency_hz:.4f} Hz, {r.multi.amplitudes[0] / d:.4f} delta; one harmonic "
+        f"{r.harmonic.frequency_hz:.4f} Hz, {r.harmonic.amplitudes[0] / d:.4f} delta"
+        for r in rows)
+    sim_note = (f"harmonic balance (exact Theodorsen; harmonics 1-{HARMONICS}, alternating "
+                f"frequency-time) against the simulation started on the one-harmonic cycle "
+                f"({DURATION:.0f} s, second half analysed) at U/U_F = "
                 f"{', '.join(f'{u:.2f}' for u in COMPARE_SPEEDS)}")
     out = [
-        upper_bound(case, "harmonic_frequency_error_max", f_max, TOL_FREQUENCY, "-",
-                    note=f"{sim_note}; {detail}"),
-        upper_bound(case, "harmonic_beta_amplitude_error_max", a_max, TOL_AMPLITUDE, "-",
-                    note=(f"HB flap amplitude over the first harmonic of the simulated flap "
-                          f"rotation; over the half peak-to-peak the errors are "
+        upper_bound(case, "harmonic_frequency_error_max",
+                    worst([r.frequency_error for r in rows]), TOL_FREQUENCY, "-",
+                    note=(f"{sim_note}; one harmonic: "
+                          f"{worst([r.frequency_error_one for r in rows]):.4f}; {detail}")),
+        upper_bound(case, "harmonic_beta_amplitude_error_max",
+                    worst([r.amplitude_error for r in rows]), TOL_AMPLITUDE, "-",
+                    note=(f"first harmonic of the flap rotation, the balance's (harmonics "
+                          f"1-{HARMONICS}) over the simulation's (chosen before comparing: "
+                          "the quantity both represent)")),
+        upper_bound(case, "harmonic1_beta_amplitude_error_max",
+                    worst([r.amplitude_error_one for r in rows]), TOL_AMPLITUDE, "-",
+                    note=(f"the one-harmonic balance (describing function) over the simulated "
+                          f"first harmonic; over the half peak-to-peak the errors are "
                           f"{', '.join(f'{e:+.3f}' for e in p_err)}; the flap motion is "
-                          "nearly triangular (free flight across the gap between the stops), "
-                          "which a one-harmonic balance cannot represent")),
+                          "nearly triangular (free flight across the gap between short "
+                          "contacts with the spring), which one harmonic cannot represent")),
     ]
     # the fold of the low branch
     down = low_branch(section, u_f, direction=-1.0)

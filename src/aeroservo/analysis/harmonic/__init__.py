@@ -4,7 +4,8 @@
   (:mod:`aeroservo.analysis.harmonic.plant`); :class:`StateSpaceHarmonicPlant` -- one from a
   state-space plant (:mod:`aeroservo.analysis.harmonic.statespace`);
 - :func:`harmonic_balance` -- the limit cycle by Newton's method, :class:`HarmonicSolution`
-  (:mod:`aeroservo.analysis.harmonic.solve`);
+  (:mod:`aeroservo.analysis.harmonic.solve`); :func:`multi_harmonic_balance` -- the same
+  with harmonics 1..K (:mod:`aeroservo.analysis.harmonic.multi`);
 - :func:`continue_branch` -- pseudo-arclength continuation in a parameter with folds
   (:class:`LCOBranch`, :class:`Fold`), :func:`solve_at_amplitude`, :func:`scale_branch`
   (:mod:`aeroservo.analysis.harmonic.continuation`).
@@ -19,6 +20,7 @@ from aeroservo.analysis.harmonic.continuation import (
     scale_element,
     solve_at_amplitude,
 )
+from aeroservo.analysis.harmonic.multi import MultiHarmonicSolution, multi_harmonic_balance
 from aeroservo.analysis.harmonic.plant import HarmonicPlant
 from aeroservo.analysis.harmonic.solve import (
     HarmonicSolution,
@@ -32,11 +34,13 @@ __all__ = [
     "HarmonicPlant",
     "HarmonicSolution",
     "LCOBranch",
+    "MultiHarmonicSolution",
     "StateSpaceHarmonicPlant",
     "continue_branch",
     "harmonic_balance",
     "harmonic_derivative",
     "join_branches",
+    "multi_harmonic_balance",
     "scale_branch",
     "scale_element",
     "solve_at_amplitude",
