@@ -81,15 +81,21 @@ states per root (one per column) for the same accuracy. The default is
 stays inside the fitted range with a margin over the model's speed range (see
 :func:`fit_k_max`).
 
-Describing function. :meth:`ConnerSection.harmonic_balance` and
-:meth:`ConnerSection.equivalent_flutter` solve the first-harmonic balance of the free-play
-section on the exact Theodorsen matrix (the spring replaced by its describing function
-:func:`freeplay_describing_function`): an independent check of the simulated limit cycles
-(no RFA, no time integration). The flutter speed of the equivalent linear system first falls
-with the equivalent flap stiffness N (from the K_beta = 0 flutter point, 6.73 m/s, 4.21 Hz, to
-a fold at 3.82 m/s, N = 0.05 K_beta, 4.50 Hz), then rises: the stable cycles, with N above the
-fold's, are at 4.5-5 Hz on the low-frequency branch, and a small disturbance grows into one
-only above 6.73 m/s (bistability below).
+Describing function. :meth:`ConnerSection.harmonic_plant` is the section as a
+harmonic-balance plant (:class:`~aeroservo.analysis.harmonic.HarmonicPlant`) on the exact
+Theodorsen matrix (:mod:`aeroservo.models.conner.harmonic`) or on the RFA; the general
+solver (:mod:`aeroservo.analysis.harmonic`: one or several harmonics, continuation in speed,
+folds, stability) runs on it, and :meth:`ConnerSection.cycle_state` turns a cycle into a
+state of the RFA plant to start :meth:`ConnerSection.simulate` on it.
+:meth:`ConnerSection.harmonic_balance` and :meth:`ConnerSection.equivalent_flutter` are the
+first-harmonic balance of the free-play section (the spring replaced by its describing
+function :func:`freeplay_describing_function`) through that solver: an independent check of
+the simulated limit cycles (no RFA, no time integration). The flutter speed of the
+equivalent linear system first falls with the equivalent flap stiffness N (from the
+K_beta = 0 flutter point, 6.73 m/s, 4.21 Hz, to a fold at 3.82 m/s, N = 0.05 K_beta,
+4.50 Hz), then rises: the stable cycles, with N above the fold's, are at 4.5-5 Hz on the
+low-frequency branch, and a small disturbance grows into one only above 6.73 m/s
+(bistability below).
 
 References
 ----------
@@ -107,8 +113,9 @@ References
 
 
 # A package of one concept per module: parameters (ConnerParameters, the names, fit_k_max),
-# describing_function (the free play's describing function, HarmonicBalanceLCO), section
-# (ConnerSection, build_conner and the model defaults).
+# describing_function (the free play's describing function, HarmonicBalanceLCO), harmonic
+# (the exact-Theodorsen harmonic-balance plant), section (ConnerSection, build_conner and the
+# model defaults).
 from aeroservo.models.conner.describing_function import (
     HarmonicBalanceLCO,
     freeplay_amplitude_ratio,
