@@ -89,3 +89,20 @@ def test_no_branch_below_the_fold(capsys, tmp_path):
     assert main(["lco", "predict", "conner1997", "--speed-min", "1", "--speed-max", "3",
                  "--plot", str(png)]) == 2
     assert not png.exists()
+
+
+def test_harmonics_option(capsys):
+    assert main(["lco", "predict", "conner1997", "--ratio", "--speed-min", "0.28",
+                 "--speed-max", "0.32", "--harmonics", "5", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    low = doc["branches"][0]
+    p30 = next(p for p in low["points"] if abs(p["u_over_uf"] - 0.30) < 1e-9)
+    m = p30["harmonics"]
+    (one,), (five,), (peak,) = (p30["amplitudes_deg"].values(), m["amplitudes_deg"].values(),
+                                m["peak_deg"].values())
+    # the validated cycle at 0.30 U_F: first harmonic 1.0736 delta, peak 1.297 delta (sim)
+    assert m["harmonics"] == 5 and m["stable"]
+    assert five == pytest.approx(1.0772 * 2.12, rel=2e-3) and five < one < peak
+    assert m["frequency_hz"] == pytest.approx(4.771, abs=2e-3)
+    assert main(["lco", "predict", "conner1997", "--harmonics", "0"]) == 2
+    assert "--harmonics" in capsys.readouterr().err

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.table import Table
 
@@ -39,16 +40,20 @@ class PredictRequest:
     speed_min: float
     speed_max: float
     gap: float | None
+    harmonics: int = 1
 
 
 @dataclass(frozen=True)
 class NamedBranch:
-    """A computed branch (:class:`~aeroservo.analysis.harmonic.LCOBranch`) with a name,
-    the scale of its amplitudes for display (e.g. 1/gap) and a note (how it was made)."""
+    """A computed branch (:class:`~aeroservo.analysis.harmonic.LCOBranch`) with a name, a
+    note (how it was made) and, with K > 1 harmonics, the balance with harmonics 1..K at
+    each point (:class:`~aeroservo.analysis.harmonic.MultiHarmonicSolution`, or the reason
+    it failed, a string)."""
 
     name: str
     branch: object
     note: str = ""
+    multi: tuple = ()
 
 
 Builder = Callable[[PredictRequest], tuple[list[NamedBranch], dict]]
@@ -82,6 +87,7 @@ def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
         continue_branch,
         harmonic_balance,
         join_branches,
+        multi_harmonic_balance,
         scale_branch,
     )
     from aeroservo.models.conner import build_conner
@@ -120,7 +126,19 @@ def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
             br = scale_branch(br, request.gap / d)
             note += (f"; computed for the model's gap {math.degrees(d):.3f} deg and scaled "
                      f"to {math.degrees(request.gap):.3f} deg (gap scaling)")
-        out.append(NamedBranch(name, br, note))
+        multi: tuple = ()
+        if request.harmonics > 1:
+            gap = d if request.gap is None else request.gap
+            found = []
+            for v, sol in zip(br.values, br.solutions, strict=True):
+                try:
+                    found.append(multi_harmonic_balance(
+                        fam(v, gap=gap), sol, harmonics=request.harmonics,
+                        case=f"conner1997 at {v:.4g} m/s"))
+                except ModelError as exc:
+                    found.append(str(exc))
+            multi = tuple(found)
+        out.append(NamedBranch(name, br, note, multi))
     gap = d if request.gap is None else request.gap
     return out, {"u_f": CONNER_U_F, "gap_deg": math.degrees(gap), "element": "delta_flap",
                  "outputs": ["h", "alpha", "beta"]}
@@ -143,6 +161,17 @@ def _branch_doc(nb: NamedBranch, u_f: float | None) -> dict:
             "outputs": {o: {"amplitude": a, "mean": m} for o, a, m in
                         zip(s.outputs, s.output_amplitudes, s.output_means, strict=True)},
             "stable": s.stable, "growth_rate": s.growth_rate})
+        if nb.multi:
+            m = nb.multi[len(pts) - 1]
+            pts[-1]["harmonics"] = ({"error": m} if isinstance(m, str) else {
+                "harmonics": m.harmonics, "frequency_hz": m.frequency_hz,
+                "amplitudes_deg": {e: math.degrees(a) for e, a in zip(m.elements,
+                                                                      m.amplitudes,
+                                                                      strict=True)},
+                "peak_deg": {e: math.degrees(float(np.max(np.abs(
+                    m.waveform(j, np.linspace(0.0, 2.0 * math.pi, 721)) - m.offsets[j]))))
+                    for j, e in enumerate(m.elements)},
+                "stable": m.stable})
     folds = [{"speed": f.parameter, "u_over_uf": None if u_f is None else f.parameter / u_f,
               "frequency_hz": f.solution.frequency_hz,
               "amplitudes_deg": [math.degrees(a) for a in f.solution.amplitudes]}
@@ -163,6 +192,9 @@ def predict(
     gap_deg: Annotated[float | None, typer.Option(
         "--gap-deg", help="free-play half-gap, deg (default: the model's; conner1997 2.12)")
     ] = None,
+    harmonics: Annotated[int, typer.Option(
+        help="also solve every branch point with harmonics 1..K (first-harmonic amplitude, "
+             "peak, stability; 1: only the describing function of the branch)")] = 1,
     plot: Annotated[str | None, typer.Option(
         help="write the branches' figure (PNG)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
@@ -173,7 +205,9 @@ def predict(
     The first-harmonic balance of the plant closed by its free-play elements, continued in
     speed by pseudo-arclength continuation (:mod:`aeroservo.analysis.harmonic`).
     conner1997: on the exact Theodorsen matrix; the low-frequency (about 5 Hz) and
-    high-frequency (about 10-11 Hz) branches.
+    high-frequency (about 10-11 Hz) branches. With --harmonics K every point is also solved
+    with harmonics 1..K (the flap's nearly triangular motion: one harmonic overestimates its
+    first harmonic by 12-14 %, five harmonics are within 1 % of the time simulation).
     """
     lo = option_number("lco predict", "--speed-min", speed_min, positive=True)
     hi = option_number("lco predict", "--speed-max", speed_max, positive=True)
@@ -184,6 +218,8 @@ def predict(
     if gap_deg is not None:
         gap = math.radians(option_number("lco predict", "--gap-deg", gap_deg, positive=True,
                                          maximum=45.0, unit="deg"))
+    if not 1 <= harmonics <= 32:
+        raise ModelError(f"lco predict: --harmonics: expected 1 to 32, got {harmonics}")
     builder = BUILDERS.get(model, aircraft_branches)
     if ratio:
         if model != "conner1997":
@@ -191,7 +227,7 @@ def predict(
                              "speed U_F (conner1997)")
         lo, hi = lo * CONNER_U_F, hi * CONNER_U_F
     t0 = time.perf_counter()
-    branches, info = builder(PredictRequest(model, lo, hi, gap))
+    branches, info = builder(PredictRequest(model, lo, hi, gap, harmonics))
     seconds = time.perf_counter() - t0
     u_f = info.get("u_f")
     with atomic_files(plot) as (plot_tmp,):
@@ -219,14 +255,26 @@ def predict(
         return
     for b in doc["branches"]:
         table = Table(title=f"{model}: {b['name']} branch ({b['note']})")
-        for c in ("speed, m/s", "U/U_F", "frequency, Hz", "amplitude, deg", "stable"):
+        cols = ["speed, m/s", "U/U_F", "frequency, Hz", "amplitude, deg", "stable"]
+        if harmonics > 1:
+            cols += [f"K={harmonics}: Hz", "first harmonic, deg", "peak, deg", "stable"]
+        for c in cols:
             table.add_column(c, justify="right")
         for p in b["points"]:
-            table.add_row(f"{p['speed']:.4f}",
-                          "" if p["u_over_uf"] is None else f"{p['u_over_uf']:.4f}",
-                          f"{p['frequency_hz']:.4f}",
-                          ", ".join(f"{v:.4f}" for v in p["amplitudes_deg"].values()),
-                          "yes" if p["stable"] else "no")
+            row = [f"{p['speed']:.4f}",
+                   "" if p["u_over_uf"] is None else f"{p['u_over_uf']:.4f}",
+                   f"{p['frequency_hz']:.4f}",
+                   ", ".join(f"{v:.4f}" for v in p["amplitudes_deg"].values()),
+                   "yes" if p["stable"] else "no"]
+            m = p.get("harmonics")
+            if m is not None and "error" in m:
+                row += ["failed", "", "", ""]
+            elif m is not None:
+                row += [f"{m['frequency_hz']:.4f}",
+                        ", ".join(f"{v:.4f}" for v in m["amplitudes_deg"].values()),
+                        ", ".join(f"{v:.4f}" for v in m["peak_deg"].values()),
+                        "yes" if m["stable"] else "no"]
+            table.add_row(*row)
         console().print(table)
         for f in b["folds"]:
             console().print(f"fold at {f['speed']:.4f} m/s"
