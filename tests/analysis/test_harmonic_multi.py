@@ -102,3 +102,29 @@ def test_outputs_and_bad_input(start):
         multi_harmonic_balance(plant, one, harmonics=0)
     with pytest.raises(ModelError, match="samples"):
         multi_harmonic_balance(plant, one, harmonics=8, samples=16)
+
+
+def test_asymmetric_cycle_past_the_symmetry_breaking(section):
+    """At 0.50 U_F the simulated cycle is asymmetric (a mean and a second harmonic): the
+    balance seeded with them finds it (or its mirror image), here on the RFA plant of the
+    simulation."""
+    d = section.params.delta
+    v = 0.5 * U_F
+    plant = section.harmonic_plant(v, rfa=True)
+    one = harmonic_balance(plant, frequency_hz=5.0, amplitudes=[1.25 * d])
+    res = section.simulate(v, duration=60.0, state=section.cycle_state(one, v))
+    lco = analyze_lco(res.t, res["beta"], output="beta")
+    mean, a1, _ = first_harmonic(res.t, res["beta"], lco.frequency_hz, lco.t_start, lco.t_end)
+    _, a2, _ = first_harmonic(res.t, res["beta"], 2 * lco.frequency_hz, lco.t_start,
+                              lco.t_end)
+    assert abs(mean) > 0.2 * d and a2 > 0.3 * d              # asymmetric
+    seed = np.zeros((1, 9), dtype=complex)
+    seed[0, :2] = (1.1 * d, 0.3 * d)
+    m = multi_harmonic_balance(plant, one, harmonics=9, coefficients=seed,
+                               offsets=np.array([0.3 * d]))
+    assert abs(m.offsets[0]) == pytest.approx(abs(mean), rel=0.03)
+    assert abs(m.coefficients[0, 1]) == pytest.approx(a2, rel=0.03)
+    assert m.amplitudes[0] == pytest.approx(a1, rel=0.01)
+    assert m.frequency_hz == pytest.approx(lco.frequency_hz, rel=0.005)
+    with pytest.raises(ModelError, match="coefficients"):
+        multi_harmonic_balance(plant, one, harmonics=9, coefficients=np.zeros((1, 9)))

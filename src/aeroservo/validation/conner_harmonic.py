@@ -97,6 +97,8 @@ class HarmonicComparison:
     frequency_hz: float
     beta_first_harmonic: float
     beta_half_peak_to_peak: float
+    beta_mean: float = math.nan
+    beta_second_harmonic: float = math.nan
 
     @property
     def frequency_error(self) -> float:
@@ -164,10 +166,12 @@ def compare_with_simulation(section: ConnerSection, u_f: float,
             out.append(HarmonicComparison(float(u), hb, multi, lco.status, math.nan, math.nan,
                                           lco.amplitude))
             continue
-        _, a1, _ = first_harmonic(res.t, res["beta"], lco.frequency_hz, lco.t_start,
+        mean, a1, _ = first_harmonic(res.t, res["beta"], lco.frequency_hz, lco.t_start,
+                                     lco.t_end)
+        _, a2, _ = first_harmonic(res.t, res["beta"], 2.0 * lco.frequency_hz, lco.t_start,
                                   lco.t_end)
         out.append(HarmonicComparison(float(u), hb, multi, lco.status,
-                                      float(lco.frequency_hz), a1, lco.amplitude))
+                                      float(lco.frequency_hz), a1, lco.amplitude, mean, a2))
     return out
 
 
@@ -257,7 +261,13 @@ def harmonic_rows(case: str, section: ConnerSection, u_f: float,
                     worst([r.amplitude_error for r in rows]), TOL_AMPLITUDE, "-",
                     note=(f"first harmonic of the flap rotation, the balance's (harmonics "
                           f"1-{HARMONICS}) over the simulation's (chosen before comparing: "
-                          "the quantity both represent)")),
+                          "the quantity both represent); the simulated flap's mean and "
+                          "second harmonic over delta: "
+                          + ", ".join(f"{r.u_over_uf:.2f}: {r.beta_mean / d:+.3f}, "
+                                      f"{r.beta_second_harmonic / d:.3f}" for r in rows)
+                          + " (where they are not 0 the simulated cycle is asymmetric, past "
+                          "a symmetry-breaking bifurcation of the symmetric cycle, and the "
+                          "balance, started symmetric, is the symmetric cycle)")),
         upper_bound(case, "harmonic1_beta_amplitude_error_max",
                     worst([r.amplitude_error_one for r in rows]), TOL_AMPLITUDE, "-",
                     note=(f"the one-harmonic balance (describing function) over the simulated "

@@ -246,6 +246,8 @@ def _growth(jac: np.ndarray, n: int, kk: int, a_ref: float) -> float:
 
 
 def multi_harmonic_balance(plant: HarmonicPlant, start: HarmonicSolution, *, harmonics: int,
+                           coefficients: np.ndarray | None = None,
+                           offsets: np.ndarray | None = None,
                            samples: int | None = None, tol: float = 1e-10,
                            max_iter: int = 40, case: str = "") -> MultiHarmonicSolution:
     """The limit cycle with harmonics 1..``harmonics`` (module notes), by Newton's method
@@ -257,6 +259,10 @@ def multi_harmonic_balance(plant: HarmonicPlant, start: HarmonicSolution, *, har
     plant : the linear part.
     start : a one-harmonic solution of ``plant``.
     harmonics : K >= 1.
+    coefficients : initial S_jk, complex (n, K) (default: the start's first harmonics, the
+        others 0), e.g. to seed an asymmetric cycle with a second harmonic; the reference's
+        first harmonic is made real by a time shift.
+    offsets : initial b_j (default the start's).
     samples : N of the transform (default max(256, :data:`SAMPLES` K), a power of two).
     tol, max_iter, case : as :func:`~aeroservo.analysis.harmonic.harmonic_balance`.
     """
@@ -274,10 +280,23 @@ def multi_harmonic_balance(plant: HarmonicPlant, start: HarmonicSolution, *, har
     if nt < 4 * kk:
         raise ModelError(f"multi-harmonic balance{where}: samples must be >= 4 x harmonics")
     lay = _Multi(n, start.reference, kk, nt)
-    a_ref = start.amplitudes[start.reference]
-    z = np.zeros((n, kk), dtype=complex)
-    z[:, 0] = np.array(start.amplitudes) * np.exp(1j * np.array(start.phases)) / a_ref
-    x = lay.pack(start.omega, a_ref, z, np.array(start.offsets))
+    if coefficients is None:
+        c0 = np.zeros((n, kk), dtype=complex)
+        c0[:, 0] = np.array(start.amplitudes) * np.exp(1j * np.array(start.phases))
+    else:
+        c0 = np.asarray(coefficients, dtype=complex)
+        if c0.shape != (n, kk) or not np.all(np.isfinite(c0)) or c0[lay.r, 0] == 0.0:
+            raise ModelError(f"multi-harmonic balance{where}: coefficients must be finite, "
+                             f"shape ({n}, {kk}), the reference's first harmonic not 0")
+        # time shift: the reference's first harmonic real and positive
+        shift = np.exp(-1j * np.angle(c0[lay.r, 0]) * np.arange(1, kk + 1))
+        c0 = c0 * shift[None, :]
+    b0 = np.array(start.offsets) if offsets is None else np.asarray(offsets, float)
+    if b0.shape != (n,) or not np.all(np.isfinite(b0)):
+        raise ModelError(f"multi-harmonic balance{where}: offsets must be {n} finite values")
+    a_ref = float(abs(c0[lay.r, 0]))
+    z = c0 / a_ref
+    x = lay.pack(start.omega, a_ref, z, b0)
     scale = a_ref
     res, jac, info = _evaluate(plant, lay, x, scale, h0, s_bar)
     norm = float(np.max(np.abs(res)))
