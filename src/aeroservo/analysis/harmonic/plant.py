@@ -41,8 +41,12 @@ A plant may in addition provide ``harmonic_derivative(omega) -> dH/domega`` (com
 (:mod:`aeroservo.analysis.harmonic.solve`) uses them when present, and otherwise
 differentiates ``harmonic`` numerically (central differences with Richardson extrapolation).
 
-Implementations: the Conner section on the exact Theodorsen matrix or on its rational
-approximation (:mod:`aeroservo.models.conner.harmonic`); the aircraft plants (issue 15).
+Implementations: any disconnected state-space plant
+(:class:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant`: the rational approximation of
+the aerodynamics); the Conner section on the exact Theodorsen matrix
+(:class:`~aeroservo.models.conner.harmonic.TheodorsenHarmonicPlant`, or
+:meth:`~aeroservo.models.conner.ConnerSection.harmonic_plant`); the aircraft plants
+(issue 15).
 """
 
 from __future__ import annotations
