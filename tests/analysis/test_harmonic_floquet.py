@@ -17,6 +17,7 @@ from aeroservo.analysis.harmonic import (
     multi_harmonic_balance,
     switching_phases,
 )
+from aeroservo.analysis.harmonic.multi_continuation import continue_multi_branch
 from aeroservo.errors import ModelError
 from aeroservo.models.conner import build_conner
 
@@ -104,3 +105,52 @@ def test_bad_plant(section, cycle):
     _, _, m = cycle
     with pytest.raises(ModelError, match="StateSpaceHarmonicPlant"):
         cycle_monodromy(m, section.harmonic_plant(0.3 * U_F))
+
+
+def test_continuation_points_are_solutions(section, cycle):
+    """Each continued point is the balance's solution at its speed (solved anew there)."""
+    plant, one, _ = cycle
+    m = multi_harmonic_balance(plant, one, harmonics=5)
+    br = continue_multi_branch(lambda v: section.harmonic_plant(v, rfa=True), m, 0.3 * U_F,
+                               bounds=(0.2 * U_F, 0.32 * U_F), step=0.01, max_step=0.02,
+                               max_points=4)
+    assert len(br.values) == 4 and not br.folds
+    assert all(b > a for a, b in zip(br.values, br.values[1:], strict=False))
+    v = br.values[-1]
+    direct = multi_harmonic_balance(section.harmonic_plant(v, rfa=True), one, harmonics=5)
+    assert br.solutions[-1].frequency_hz == pytest.approx(direct.frequency_hz, rel=1e-8)
+    assert br.solutions[-1].amplitudes[0] == pytest.approx(direct.amplitudes[0], rel=1e-8)
+    assert all(f.stable for f in br.stability)
+    with pytest.raises(ModelError, match="bounds"):
+        continue_multi_branch(lambda v: section.harmonic_plant(v, rfa=True), m, 0.3 * U_F,
+                              bounds=(0.31 * U_F, 0.4 * U_F))
+
+
+def test_asymmetric_cycle_ends_at_a_fold(section):
+    """The asymmetric low-branch cycle (harmonics 1-9) seeded at 0.50 U_F folds just above:
+    stable before the fold, a real multiplier through +1 at it; past the fold the exact
+    simulation started on the cycle finds no periodic cycle."""
+    from aeroservo.nonlinear.lco import analyze_lco
+
+    d = section.params.delta
+    v = 0.5 * U_F
+    plant = section.harmonic_plant(v, rfa=True)
+    one = harmonic_balance(plant, frequency_hz=5.0, amplitudes=[1.25 * d])
+    seed = np.zeros((1, 9), dtype=complex)
+    seed[0, :2] = (1.1 * d, 0.3 * d)
+    m = multi_harmonic_balance(plant, one, harmonics=9, coefficients=seed,
+                               offsets=np.array([0.3 * d]))
+    br = continue_multi_branch(lambda v: section.harmonic_plant(v, rfa=True), m, v,
+                               bounds=(0.3 * U_F, 0.6 * U_F), step=0.002, max_step=0.01,
+                               max_points=12, max_folds=1)
+    assert len(br.folds) == 1
+    fold, i = br.folds[0] / U_F, br.fold_points[0]
+    assert 0.5 < fold < 0.51
+    assert max(br.values) / U_F == pytest.approx(fold, abs=1e-4)
+    assert all(f.stable for f in br.stability[:i])
+    assert abs(br.stability[i - 1].critical) > 0.95          # approaching +1
+    after = br.stability[i].critical
+    assert abs(after) > 1.0 and abs(after - 1.0) < 0.05       # through +1: a fold
+    x0 = cycle_state(m, plant)
+    res = section.simulate(0.505 * U_F, duration=40.0, state=x0)
+    assert analyze_lco(res.t, res["beta"], output="beta").status != "lco"
