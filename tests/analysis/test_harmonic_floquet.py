@@ -154,3 +154,32 @@ def test_asymmetric_cycle_ends_at_a_fold(section):
     x0 = cycle_state(m, plant)
     res = section.simulate(0.505 * U_F, duration=40.0, state=x0)
     assert analyze_lco(res.t, res["beta"], output="beta").status != "lco"
+
+
+def test_asymmetric_fold_on_the_exact_plant(section):
+    """The same continuation on the exact Theodorsen plant (seeded with the RFA plant's
+    asymmetric cycle; no states, so no Floquet multipliers): a fold within 1e-3 U_F of the
+    RFA plant's."""
+    import dataclasses
+
+    d = section.params.delta
+    v = 0.5 * U_F
+    rfa = section.harmonic_plant(v, rfa=True)
+    one = harmonic_balance(rfa, frequency_hz=5.0, amplitudes=[1.25 * d])
+    seed = np.zeros((1, 9), dtype=complex)
+    seed[0, :2] = (1.1 * d, 0.3 * d)
+    m = multi_harmonic_balance(rfa, one, harmonics=9, coefficients=seed,
+                               offsets=np.array([0.3 * d]))
+    exact = section.harmonic_plant(v)
+    one_x = harmonic_balance(exact, frequency_hz=5.0, amplitudes=[1.25 * d])
+    mx = multi_harmonic_balance(exact, dataclasses.replace(one_x, frequency_hz=m.frequency_hz),
+                                harmonics=9, coefficients=m.coefficients,
+                                offsets=np.array(m.offsets), max_iter=80)
+    assert abs(mx.offsets[0]) > 0.2 * d                        # the asymmetric cycle
+    kw = {"bounds": (0.3 * U_F, 0.6 * U_F), "step": 0.002, "max_step": 0.01,
+          "max_points": 12, "max_folds": 1}
+    bx = continue_multi_branch(lambda v: section.harmonic_plant(v), mx, v, **kw)
+    br = continue_multi_branch(lambda v: section.harmonic_plant(v, rfa=True), m, v, **kw)
+    assert all(s is None for s in bx.stability)
+    assert len(bx.folds) == 1 and len(br.folds) == 1
+    assert bx.folds[0] / U_F == pytest.approx(br.folds[0] / U_F, abs=1e-3)

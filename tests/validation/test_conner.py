@@ -466,11 +466,12 @@ def test_validation_case():
         "plunge_rms_ratio_min", "plunge_rms_ratio_max", "rms_beta_max_error",
         "rms_alpha_max_error", "harmonic_frequency_error_max",
         "harmonic_beta_amplitude_error_max", "harmonic1_beta_amplitude_error_max",
-        "harmonic_lco_fold_ratio", "harmonic_branch_jump_ratio"}
+        "harmonic_lco_fold_ratio", "harmonic_branch_jump_ratio",
+        "harmonic1_branch_jump_ratio", "harmonic_symmetry_breaking_ratio"}
     failed = [(q, r.value) for q, r in res.items() if not r.passed]
     # the two known failures of the first-harmonic model (tests/validation/test_status.py)
     assert sorted(q for q, _ in failed) == ["harmonic1_beta_amplitude_error_max",
-                                            "harmonic_branch_jump_ratio"]
+                                            "harmonic1_branch_jump_ratio"]
     # measured 4.769 Hz, 0.2827, 0.1726, 0.5304 / 0.5265 U_F, drop 7.1 x, plunge 1.19-1.97 x,
     # flap 13 %, pitch 29.8 %
     assert res["lco_frequency_at_0p30"].value == pytest.approx(4.77, rel=0.005)

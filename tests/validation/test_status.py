@@ -38,7 +38,9 @@ CONNER_HB_JUMP = (
     "low-branch cycle's frozen-gain equivalent system loses stability to the ~9.7 Hz flap "
     "mode; the high branch appears at its fold at 0.457 U_F), below the 0.50-0.58 U_F of "
     "the issue and the simulation's 0.53 U_F: the low branch itself never folds nor loses "
-    "its Loeb stability")
+    "its Loeb stability; a symmetric one-harmonic cycle misses the symmetry breaking at "
+    "0.392 U_F, and with harmonics 1-9 and Floquet stability the jump (the asymmetric "
+    "branch's fold, harmonic_branch_jump_ratio) is at 0.5015 U_F")
 
 #: (case, quantity) -> PASS, UNJUDGED or the reason of a known failure
 EXPECTED: dict[tuple[str, str], str] = {
@@ -69,7 +71,9 @@ EXPECTED: dict[tuple[str, str], str] = {
     ("conner1997", "harmonic_beta_amplitude_error_max"): PASS,
     ("conner1997", "harmonic1_beta_amplitude_error_max"): CONNER_HB_AMPLITUDE,
     ("conner1997", "harmonic_lco_fold_ratio"): PASS,
-    ("conner1997", "harmonic_branch_jump_ratio"): CONNER_HB_JUMP,
+    ("conner1997", "harmonic_branch_jump_ratio"): PASS,
+    ("conner1997", "harmonic1_branch_jump_ratio"): CONNER_HB_JUMP,
+    ("conner1997", "harmonic_symmetry_breaking_ratio"): PASS,
     ("typical_section", "flutter_speed_nondim_ss"): PASS,
     ("typical_section", "flutter_frequency_ratio_ss"): PASS,
     ("typical_section", "divergence_speed_nondim_ss"): PASS,

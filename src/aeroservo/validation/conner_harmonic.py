@@ -29,16 +29,29 @@ Quantities
     The fold of the low branch (U/U_F) by pseudo-arclength continuation downwards from
     0.30 U_F (:func:`~aeroservo.analysis.harmonic.continue_branch`), against 0.14-0.20
     (``lco_fold_ratio_range``).
+``harmonic_symmetry_breaking_ratio``
+    Where the symmetric low-branch cycle (harmonics 1-:data:`FLOQUET_HARMONICS`, RFA plant)
+    loses its Floquet stability (monodromy matrix,
+    :func:`~aeroservo.analysis.harmonic.cycle_monodromy`; a real multiplier through +1, a
+    pitchfork) (:func:`symmetry_breaking`), against the simulated cycles of
+    ``harmonic_frequency_error_max``: the middle of the last symmetric and the first
+    asymmetric comparison speed (flap mean beyond :data:`ASYMMETRY` delta), within half
+    their distance.
 ``harmonic_branch_jump_ratio``
-    Where the first-harmonic model predicts the jump from the low to the high-frequency
-    branch: the speed at which the low-branch cycle loses stability to the flap-dominated
-    mode near 10 Hz, i.e. the equivalent linear system with the flap spring frozen at the
-    cycle's describing-function gain N(V) gets a second neutral root
-    (:func:`secondary_crossing`); against 0.50-0.58 U_F
-    (``harmonic_branch_jump_ratio_range``, issue 15; the simulation jumps at about
-    0.53 U_F). The note gives the other first-harmonic landmarks: the low branch neither ends
-    nor folds nor loses its own (Loeb) stability up to 0.65 U_F, and the high-frequency
-    branch appears at its fold.
+    Where the multi-harmonic model predicts the jump from the low to the high-frequency
+    branch: the fold of the asymmetric low-branch cycle (harmonics
+    1-:data:`FLOQUET_HARMONICS`, RFA plant, seeded at :data:`ASYMMETRIC_START` U/U_F and
+    continued upwards by pseudo-arclength, :func:`asymmetric_branch`), past which no stable
+    low-frequency cycle is left; against 0.50-0.58 U_F (``harmonic_branch_jump_ratio_range``,
+    issue 15; the simulation's plunge drop is at about 0.53 U_F). The note gives the Floquet
+    multipliers on either side of the fold.
+``harmonic1_branch_jump_ratio``
+    The first-harmonic model's jump: the speed at which the symmetric one-harmonic cycle
+    loses stability to the flap-dominated mode near 10 Hz, i.e. the equivalent linear system
+    with the flap spring frozen at the cycle's describing-function gain N(V) gets a second
+    neutral root (:func:`secondary_crossing`), against the same range. The note gives the
+    other first-harmonic landmarks: the low branch neither ends nor folds nor loses its own
+    (Loeb) stability up to 0.65 U_F, and the high-frequency branch appears at its fold.
 """
 
 from __future__ import annotations
@@ -52,6 +65,7 @@ import numpy as np
 import scipy.optimize
 
 from aeroservo.analysis.harmonic import (
+    FloquetStability,
     HarmonicSolution,
     LCOBranch,
     MultiHarmonicSolution,
@@ -59,13 +73,16 @@ from aeroservo.analysis.harmonic import (
     harmonic_balance,
     multi_harmonic_balance,
 )
+from aeroservo.analysis.harmonic.floquet import cycle_monodromy
+from aeroservo.analysis.harmonic.multi_continuation import MultiBranch, continue_multi_branch
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.models.conner import FLAP, ConnerSection
 from aeroservo.nonlinear.lco import analyze_lco, first_harmonic
 from aeroservo.validation.core import ValidationResult, upper_bound
 
-__all__ = ["COMPARE_SPEEDS", "HarmonicComparison", "compare_with_simulation",
-           "harmonic_rows", "high_branch", "low_branch", "secondary_crossing"]
+__all__ = ["COMPARE_SPEEDS", "HarmonicComparison", "asymmetric_branch",
+           "compare_with_simulation", "harmonic_rows", "high_branch", "low_branch",
+           "secondary_crossing", "symmetry_breaking"]
 
 #: speeds (U/U_F) of the comparison with the time simulation (issue 15: 0.20-0.50 U_F)
 COMPARE_SPEEDS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
@@ -84,6 +101,18 @@ BRANCH_BOUNDS = (0.10, 0.65)
 HIGH_START = 0.60
 #: the secondary crossing is sought in this speed range (U/U_F)
 CROSSING_RANGE = (0.30, 0.65)
+#: harmonics of the Floquet landmarks (symmetry breaking, end of the asymmetric branch), on
+#: the RFA plant (the monodromy matrix needs the states)
+FLOQUET_HARMONICS = 9
+#: the symmetric cycle's stability is bracketed on these speeds (U/U_F), then bisected to
+#: SYMMETRY_TOLERANCE
+SYMMETRY_SPEEDS = (0.36, 0.40, 0.44)
+SYMMETRY_TOLERANCE = 0.0025
+#: the asymmetric cycle is seeded at this speed (U/U_F) with a mean 0.3 delta and a second
+#: harmonic 0.3 delta (the simulated cycle's, 0.32 and 0.52 delta) and continued upwards
+ASYMMETRIC_START = 0.50
+#: a simulated cycle is asymmetric if its flap mean exceeds this fraction of delta
+ASYMMETRY = 0.05
 
 
 @dataclass(frozen=True)
@@ -229,6 +258,66 @@ def secondary_crossing(section: ConnerSection, u_f: float,
     return None
 
 
+def _symmetric_cycle(section: ConnerSection, u: float, u_f: float
+                     ) -> tuple[MultiHarmonicSolution, FloquetStability]:
+    d = section.params.delta
+    plant = section.harmonic_plant(u * u_f, rfa=True)
+    one = harmonic_balance(plant, frequency_hz=4.9, amplitudes=[1.1 * d],
+                           case=f"conner1997 at {u:.4g} U_F")
+    m = multi_harmonic_balance(plant, one, harmonics=FLOQUET_HARMONICS,
+                               case=f"conner1997 at {u:.4g} U_F")
+    return m, cycle_monodromy(m, plant)
+
+
+def symmetry_breaking(section: ConnerSection, u_f: float
+                      ) -> tuple[float, complex, complex] | None:
+    """Speed (U/U_F) at which the symmetric low-branch cycle (harmonics
+    1-:data:`FLOQUET_HARMONICS`, RFA plant) loses its Floquet stability (monodromy matrix,
+    :func:`~aeroservo.analysis.harmonic.cycle_monodromy`): bracketed on
+    :data:`SYMMETRY_SPEEDS`, bisected to :data:`SYMMETRY_TOLERANCE`; with the critical
+    multipliers at the final bracket's ends (a real multiplier through +1: a pitchfork,
+    the asymmetric cycles branch off). None if no change of stability is bracketed."""
+    prev = None
+    for u in SYMMETRY_SPEEDS:
+        _, f = _symmetric_cycle(section, u, u_f)
+        if prev is not None and prev[1].stable and not f.stable:
+            lo, hi, flo, fhi = prev[0], u, prev[1], f
+            while hi - lo > SYMMETRY_TOLERANCE:
+                mid = 0.5 * (lo + hi)
+                _, fm = _symmetric_cycle(section, mid, u_f)
+                if fm.stable:
+                    lo, flo = mid, fm
+                else:
+                    hi, fhi = mid, fm
+            return 0.5 * (lo + hi), flo.critical, fhi.critical
+        prev = (u, f)
+    return None
+
+
+def asymmetric_branch(section: ConnerSection, u_f: float, *, max_points: int = 12,
+                      max_folds: int | None = 1) -> MultiBranch:
+    """The asymmetric low-branch cycle (harmonics 1-:data:`FLOQUET_HARMONICS`, RFA plant),
+    seeded at :data:`ASYMMETRIC_START` U/U_F with a mean and a second harmonic and continued
+    upwards in speed by pseudo-arclength
+    (:func:`~aeroservo.analysis.harmonic.multi_continuation.continue_multi_branch`) through
+    its first fold (``max_folds``), with the Floquet multipliers of every point."""
+    d = section.params.delta
+    u0 = ASYMMETRIC_START
+    plant = section.harmonic_plant(u0 * u_f, rfa=True)
+    one = harmonic_balance(plant, frequency_hz=5.0, amplitudes=[1.25 * d],
+                           case=f"conner1997 at {u0} U_F")
+    seed = np.zeros((1, FLOQUET_HARMONICS), dtype=complex)
+    seed[0, :2] = (1.1 * d, 0.3 * d)
+    start = multi_harmonic_balance(plant, one, harmonics=FLOQUET_HARMONICS,
+                                   coefficients=seed, offsets=np.array([0.3 * d]),
+                                   case=f"conner1997 asymmetric cycle at {u0} U_F")
+    return continue_multi_branch(lambda v: section.harmonic_plant(v, rfa=True), start,
+                                 u0 * u_f, bounds=(0.3 * u_f, BRANCH_BOUNDS[1] * u_f),
+                                 direction=1.0, step=0.002, max_step=0.01,
+                                 max_points=max_points, max_folds=max_folds,
+                                 case="conner1997 asymmetric low branch")
+
+
 def harmonic_rows(case: str, section: ConnerSection, u_f: float,
                   fold_range: tuple[float, float], jump_range: tuple[float, float]
                   ) -> list[ValidationResult]:
@@ -302,8 +391,8 @@ def harmonic_rows(case: str, section: ConnerSection, u_f: float,
         hf = None
     crossing = secondary_crossing(section, u_f)
     mid, half = 0.5 * (jump_range[0] + jump_range[1]), 0.5 * (jump_range[1] - jump_range[0])
-    jump = math.nan if crossing is None else crossing[0]
-    note = ("first-harmonic landmarks: the low branch continued up to "
+    jump1 = math.nan if crossing is None else crossing[0]
+    note = ("one harmonic (describing function): the low branch continued up to "
             f"{up.values[-1] / u_f:.3f} U_F has no fold and is "
             f"{'stable (Loeb) all along' if loeb else 'not stable all along'}; ")
     note += ("the high-frequency branch appears at its fold at "
@@ -312,9 +401,66 @@ def harmonic_rows(case: str, section: ConnerSection, u_f: float,
              "the high-frequency branch's fold was not found; ")
     note += ("the low-branch cycle loses stability to the flap mode at "
              f"{crossing[1]:.3f} Hz at {crossing[0]:.4f} U_F (equivalent linear system with "
-             "the flap gain frozen at N(V)): the predicted jump"
+             "the flap gain frozen at N(V)): the one-harmonic jump"
              if crossing is not None else "no secondary crossing found")
-    note += "; the time simulation jumps at about 0.53 U_F, the experiment at 0.556-0.579"
-    out.append(ValidationResult(case, "harmonic_branch_jump_ratio", jump, round(mid, 12),
-                                round(half, 12), "U/U_F", absolute=True, note=note))
+    note += ("; a symmetric one-harmonic cycle misses the symmetry breaking of the low "
+             "branch (harmonic_symmetry_breaking_ratio) and the asymmetric branch's fold "
+             "(harmonic_branch_jump_ratio)")
+    # the multi-harmonic landmarks (Floquet stability by the monodromy matrix, RFA plant)
+    kk = FLOQUET_HARMONICS
+    sym = symmetry_breaking(section, u_f)
+    sims = [r for r in rows if r.status == "lco"]
+    asym = [r for r in sims if abs(r.beta_mean) > ASYMMETRY * d]
+    first = min((r.u_over_uf for r in asym), default=math.nan)
+    last = max((r.u_over_uf for r in sims if r.u_over_uf < first and
+                abs(r.beta_mean) <= ASYMMETRY * d), default=math.nan)
+    if sym is not None and math.isfinite(first + last):
+        sym_note = (f"harmonics 1-{kk} on the RFA plant, the symmetric low-branch cycle's "
+                    f"Floquet multipliers (monodromy matrix of the piecewise-linear flow): "
+                    f"stable below {sym[0]:.4f} U_F (critical multiplier {sym[1]:.4f}), "
+                    f"unstable above (critical multiplier {sym[2]:.4f}: a real multiplier "
+                    "through +1, a pitchfork: the asymmetric cycles branch off); against the "
+                    f"simulated cycles above (flap mean over delta beyond {ASYMMETRY}): "
+                    f"symmetric at {last:.2f}, asymmetric at {first:.2f} U_F")
+        out.append(ValidationResult(case, "harmonic_symmetry_breaking_ratio", sym[0],
+                                    round(0.5 * (first + last), 12),
+                                    round(0.5 * (first - last), 12), "U/U_F",
+                                    absolute=True, note=sym_note))
+    else:
+        out.append(ValidationResult(case, "harmonic_symmetry_breaking_ratio", math.nan,
+                                    None, None, "U/U_F",
+                                    note="no symmetry breaking found (harmonic balance or "
+                                         "simulation)"))
+    try:
+        branch = asymmetric_branch(section, u_f)
+    except ModelError as err:
+        branch, why = None, str(err)
+    if branch is not None and branch.folds:
+        jump = branch.folds[0]
+        i = branch.fold_points[0]
+        before, after = branch.stability[:i], branch.stability[i:]
+        jump_note = (f"harmonics 1-{kk} on the RFA plant: the asymmetric low-branch cycle "
+                     f"(seeded at {ASYMMETRIC_START} U_F, pseudo-arclength in speed) ends at "
+                     f"a fold at {jump / u_f:.4f} U_F "
+                     f"({branch.fold_solutions[0].frequency_hz:.4f} Hz, flap first harmonic "
+                     f"{branch.fold_solutions[0].amplitudes[0] / d:.3f} delta, mean "
+                     f"{abs(branch.fold_solutions[0].offsets[0]) / d:.3f} delta); Floquet "
+                     f"stable before it ({'all' if all(f.stable for f in before) else 'not all'}"
+                     f" of {len(before)} points, critical multiplier "
+                     f"{abs(before[0].critical):.3f} to {abs(before[-1].critical):.3f})")
+        jump_note += (f", the returning part unstable (critical multiplier "
+                      f"{abs(after[-1].critical):.3f})" if after else "")
+        jump_note += ("; past it no stable low-frequency cycle is left (the time simulation "
+                      "reaches the high branch by the plunge RMS drop, branch_switch_ratio, "
+                      "at about 0.53 U_F); " + note)
+    else:
+        jump = math.nan
+        jump_note = ("no fold of the asymmetric branch found"
+                     + (f" ({why})" if branch is None else f" ({branch.stop})") + "; " + note)
+    out.append(ValidationResult(case, "harmonic_branch_jump_ratio", jump / u_f,
+                                round(mid, 12), round(half, 12), "U/U_F", absolute=True,
+                                note=jump_note))
+    out.append(ValidationResult(case, "harmonic1_branch_jump_ratio", jump1, round(mid, 12),
+                                round(half, 12), "U/U_F", absolute=True,
+                                note="the one-harmonic model's jump; " + note))
     return out

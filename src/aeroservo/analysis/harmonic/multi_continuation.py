@@ -31,6 +31,7 @@ from aeroservo.analysis.harmonic.multi import (
     _growth,
     _Multi,
 )
+from aeroservo.analysis.harmonic.plant import HarmonicPlant
 from aeroservo.analysis.harmonic.solve import _check_plant
 from aeroservo.analysis.harmonic.statespace import StateSpaceHarmonicPlant
 from aeroservo.errors import ModelError
@@ -48,7 +49,9 @@ class MultiBranch:
     ----------
     values : the parameter at the points, in continuation order.
     solutions : the cycles (:class:`~aeroservo.analysis.harmonic.MultiHarmonicSolution`).
-    stability : their Floquet multipliers (monodromy matrix).
+    stability : their Floquet multipliers (monodromy matrix); None where the plant is not a
+        :class:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant` (e.g. the exact
+        Theodorsen plant: no states, no monodromy matrix).
     folds : parameter values of the folds (tangent's parameter component through 0).
     fold_solutions : the cycles there.
     fold_points : index (into ``values``) of the first point past each fold.
@@ -57,7 +60,7 @@ class MultiBranch:
 
     values: tuple[float, ...]
     solutions: tuple[MultiHarmonicSolution, ...] = field(repr=False)
-    stability: tuple[FloquetStability, ...] = field(repr=False)
+    stability: tuple[FloquetStability | None, ...] = field(repr=False)
     folds: tuple[float, ...]
     fold_solutions: tuple[MultiHarmonicSolution, ...] = field(repr=False)
     fold_points: tuple[int, ...]
@@ -65,7 +68,7 @@ class MultiBranch:
 
 
 class _Problem:
-    def __init__(self, family: Callable[[float], StateSpaceHarmonicPlant],
+    def __init__(self, family: Callable[[float], HarmonicPlant],
                  start: MultiHarmonicSolution, p0: float) -> None:
         self.family = family
         n = len(start.elements)
@@ -102,7 +105,8 @@ class _Problem:
         return res, np.column_stack([jx * self.xs[None, :], col])
 
     def solution(self, y: np.ndarray, res: np.ndarray, jy: np.ndarray,
-                 elements: tuple[str, ...]) -> tuple[MultiHarmonicSolution, FloquetStability]:
+                 elements: tuple[str, ...]
+                 ) -> tuple[MultiHarmonicSolution, FloquetStability | None]:
         x, p = y[:-1] * self.xs, float(y[-1] * self.ps)
         pl = self.plant(p)[0]
         omega, a_r, z, b = self.lay.unpack(x)
@@ -114,7 +118,8 @@ class _Problem:
             outputs=(), output_coefficients=np.zeros((0, kk), complex), output_means=(),
             residual=float(np.max(np.abs(res))), converged=True, iterations=0, jacobian=jac,
             growth_rate=_growth(jac, n, kk, a_r), samples=self.lay.samples)
-        return sol, cycle_monodromy(sol, pl)
+        stab = cycle_monodromy(sol, pl) if isinstance(pl, StateSpaceHarmonicPlant) else None
+        return sol, stab
 
 
 def _tangent(jy: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
@@ -126,7 +131,7 @@ def _tangent(jy: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
     return t
 
 
-def continue_multi_branch(family: Callable[[float], StateSpaceHarmonicPlant],
+def continue_multi_branch(family: Callable[[float], HarmonicPlant],
                           start: MultiHarmonicSolution, parameter: float, *,
                           bounds: tuple[float, float], direction: float = 1.0,
                           step: float = 0.01, max_step: float = 0.05, min_step: float = 1e-5,
@@ -138,7 +143,8 @@ def continue_multi_branch(family: Callable[[float], StateSpaceHarmonicPlant],
 
     Parameters
     ----------
-    family : the plant at a parameter value (e.g. an airspeed in m/s).
+    family : the plant at a parameter value (e.g. an airspeed in m/s); the Floquet
+        multipliers need a :class:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant`.
     start : a converged cycle of ``family(parameter)``.
     parameter : its parameter value.
     bounds : (low, high) of the parameter.
