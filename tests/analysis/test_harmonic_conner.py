@@ -73,6 +73,22 @@ def test_where_the_first_harmonic_model_jumps(section):
 
 @pytest.mark.xfail(strict=True, reason="the first-harmonic jump is at 0.468 U_F, below the "
                    "0.50-0.58 U_F of issue 15 (simulation: 0.53)")
-def test_jump_between_0p50_and_0p58(section):
+def test_one_harmonic_jump_between_0p50_and_0p58(section):
     u_c, _ = secondary_crossing(section, U_F)
     assert 0.50 <= u_c <= 0.58
+
+
+def test_jump_between_0p50_and_0p58(section):
+    """Issue 15: the multi-harmonic model's jump (the asymmetric low-branch cycle's fold,
+    harmonics 1-9, Floquet-stable up to it) between 0.50 and 0.58 U_F; the symmetric cycle
+    breaks its symmetry where the simulated cycles do (symmetric at 0.35, asymmetric at
+    0.40 U_F: tests/analysis/test_harmonic_multi.py and the validation case)."""
+    from aeroservo.validation.conner_harmonic import asymmetric_branch, symmetry_breaking
+
+    br = asymmetric_branch(section, U_F)
+    assert len(br.folds) == 1
+    assert 0.50 <= br.folds[0] / U_F <= 0.58
+    assert all(f.stable for f in br.stability[:br.fold_points[0]])
+    u_s, below, above = symmetry_breaking(section, U_F)
+    assert 0.35 < u_s < 0.40
+    assert abs(below) < 1.0 < abs(above) and abs(above.imag) < 1e-9   # real, through +1
