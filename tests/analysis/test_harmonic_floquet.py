@@ -183,3 +183,36 @@ def test_asymmetric_fold_on_the_exact_plant(section):
     assert all(s is None for s in bx.stability)
     assert len(bx.folds) == 1 and len(br.folds) == 1
     assert bx.folds[0] / U_F == pytest.approx(br.folds[0] / U_F, abs=1e-3)
+
+
+def test_floquet_stability_of_the_asymmetric_branch_against_the_simulation(section):
+    """Continued down from 0.50 U_F, the asymmetric cycle is Floquet-stable at 0.46 U_F and
+    the simulation started on it keeps it; near 0.43 U_F a complex pair of multipliers is
+    outside the unit circle (a secondary Hopf bifurcation, at about a quarter turn), and the
+    simulation leaves the cycle for a modulated motion whose period is several cycles."""
+    from aeroservo.nonlinear.lco import analyze_lco
+
+    d = section.params.delta
+    v = 0.5 * U_F
+    plant = section.harmonic_plant(v, rfa=True)
+    one = harmonic_balance(plant, frequency_hz=5.0, amplitudes=[1.25 * d])
+    seed = np.zeros((1, 9), dtype=complex)
+    seed[0, :2] = (1.1 * d, 0.3 * d)
+    m = multi_harmonic_balance(plant, one, harmonics=9, coefficients=seed,
+                               offsets=np.array([0.3 * d]))
+    br = continue_multi_branch(lambda v: section.harmonic_plant(v, rfa=True), m, v,
+                               bounds=(0.425 * U_F, 0.6 * U_F), direction=-1.0, step=0.005,
+                               max_step=0.02, max_points=30)
+    out = {}
+    for target in (0.46, 0.43):
+        i = int(np.argmin([abs(p / U_F - target) for p in br.values]))
+        p, s, f = br.values[i], br.solutions[i], br.stability[i]
+        res = section.simulate(p, duration=60.0,
+                               state=cycle_state(s, section.harmonic_plant(p, rfa=True)))
+        out[target] = (s, f, analyze_lco(res.t, res["beta"], output="beta"))
+    s, f, lco = out[0.46]
+    assert f.stable and lco.status == "lco"
+    assert lco.frequency_hz == pytest.approx(s.frequency_hz, rel=5e-3)
+    s, f, lco = out[0.43]
+    assert not f.stable and abs(f.critical.imag) > 0.5 * abs(f.critical)   # complex pair
+    assert lco.frequency_hz is not None and lco.frequency_hz < 0.5 * s.frequency_hz
