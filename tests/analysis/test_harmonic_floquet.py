@@ -69,6 +69,9 @@ def test_hill_agrees_with_the_monodromy(cycle):
         assert np.min(np.abs(hill - z)) < 1e-2
     h = hill_exponents(m, plant, harmonics=20)
     assert abs(h.trivial_exponent) / m.omega < 1e-3
+    # converging with Hill's truncation (2.3e-3, 3.2e-4 omega at N = 10, 20)
+    coarse = hill_exponents(m, plant, harmonics=10)
+    assert abs(coarse.trivial_exponent) > abs(h.trivial_exponent)
     assert h.critical == pytest.approx(cycle_monodromy(m, plant).critical, abs=2e-3)
     with pytest.raises(ModelError, match="harmonics"):
         hill_exponents(m, plant, harmonics=0)

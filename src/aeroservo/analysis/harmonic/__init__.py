@@ -7,6 +7,8 @@
   (:mod:`aeroservo.analysis.harmonic.solve`); :func:`multi_harmonic_balance` -- the same
   with harmonics 1..K (:mod:`aeroservo.analysis.harmonic.multi`); :func:`cycle_monodromy`,
   :func:`hill_exponents` -- its Floquet stability (:mod:`aeroservo.analysis.harmonic.floquet`);
+  :func:`continue_multi_branch` -- its pseudo-arclength continuation with the multipliers
+  and folds (:mod:`aeroservo.analysis.harmonic.multi_continuation`);
 - :func:`continue_branch` -- pseudo-arclength continuation in a parameter with folds
   (:class:`LCOBranch`, :class:`Fold`), :func:`solve_at_amplitude`, :func:`scale_branch`
   (:mod:`aeroservo.analysis.harmonic.continuation`).
@@ -29,6 +31,7 @@ from aeroservo.analysis.harmonic.floquet import (
     switching_phases,
 )
 from aeroservo.analysis.harmonic.multi import MultiHarmonicSolution, multi_harmonic_balance
+from aeroservo.analysis.harmonic.multi_continuation import MultiBranch, continue_multi_branch
 from aeroservo.analysis.harmonic.plant import HarmonicPlant
 from aeroservo.analysis.harmonic.solve import (
     HarmonicSolution,
@@ -43,9 +46,11 @@ __all__ = [
     "HarmonicPlant",
     "HarmonicSolution",
     "LCOBranch",
+    "MultiBranch",
     "MultiHarmonicSolution",
     "StateSpaceHarmonicPlant",
     "continue_branch",
+    "continue_multi_branch",
     "cycle_monodromy",
     "cycle_state",
     "harmonic_balance",
