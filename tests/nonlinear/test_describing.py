@@ -187,7 +187,11 @@ def pwl_laws(draw, dyadic: bool = False):
 @settings(max_examples=60, deadline=None)
 @given(law=pwl_laws(), a=st.floats(0.0, 4.0), b=st.floats(-5.0, 5.0))
 def test_random_laws_against_fourier_integrals(law, a, b):
-    if a == 0.0 and any(beta == b for beta in law.breakpoints):
+    # a bias on a breakpoint with an amplitude below its resolution (b + a sin t == b in
+    # floating point, e.g. a = 4e-262): the reference quadrature cannot see the kink (it
+    # takes one region's slope for both halves) while the describing function has the
+    # one-sided limit; a == 0 there has no derivative at all
+    if a <= 1e-9 * max(1.0, abs(b)) and any(beta == b for beta in law.breakpoints):
         return
     _check(law, a, b)
 
