@@ -31,17 +31,18 @@ roll rate ``rx_dot`` of a centre-line sensor comes from the antisymmetric modes 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from aeroservo.ase.frequency import FrequencyModel, combined
 from aeroservo.ase.plant import NodeOutput
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ModelError
 from aeroservo.structure.symmetry import PARITY
 
-__all__ = ["ActuatorPort", "asymmetric_plant"]
+__all__ = ["ActuatorPort", "Assembly", "assembly", "asymmetric_plant", "asymmetric_response"]
 
 
 @dataclass(frozen=True)
@@ -100,6 +101,52 @@ def asymmetric_plant(
     if ps.n_states == 0 or pa.n_states == 0:
         raise ModelError(f"{name}: empty half-model plant")
     halves = {"symmetric": ps, "antisymmetric": pa}
+    states = {h: [st for st in p.states if st.startswith("xi_") and not st.startswith("xi_dot")]
+              for h, p in halves.items()}
+    asm = assembly(halves, actuators=actuators, plane_nodes=plane_nodes,
+                   node_outputs=node_outputs, modal=states)
+    w, kk = asm.weights, asm.combination
+    ns, na = ps.n_states, pa.n_states
+    a = np.zeros((ns + na, ns + na))
+    a[:ns, :ns] = ps.A
+    a[ns:, ns:] = pa.A
+    b = np.vstack([ps.B @ w["symmetric"], pa.B @ w["antisymmetric"]])
+    c = np.hstack([kk["symmetric"] @ ps.C, kk["antisymmetric"] @ pa.C])
+    d = kk["symmetric"] @ ps.D @ w["symmetric"] + kk["antisymmetric"] @ pa.D @ w["antisymmetric"]
+    states = [f"s_{x}" for x in ps.states] + [f"a_{x}" for x in pa.states]
+    info = {"velocity": ps.info.get("velocity"), "density": ps.info.get("density"),
+            "q": ps.info.get("q"), "n_states_symmetric": ns, "n_states_antisymmetric": na,
+            "actuators": tuple(port.name for port in actuators)}
+    return StateSpaceModel(a, b, c, d, states, asm.inputs, asm.outputs, name=name, info=info)
+
+
+@dataclass(frozen=True, eq=False)
+class Assembly:
+    """The linear maps of Eq. (9) between the half-model plants' signals and the asymmetric
+    aircraft's: half input vector :math:`u_h = W_h u` (``weights[h]``, shape
+    ``(n_inputs_h, n_inputs)``) and asymmetric outputs :math:`y = \\sum_h K_h y_h`
+    (``combination[h]``, ``(n_outputs, n_outputs_h)``), with the asymmetric signal names."""
+
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    weights: dict
+    combination: dict
+
+
+def assembly(halves: Mapping[str, object], *, actuators: Sequence[ActuatorPort],
+             plane_nodes: Sequence[int] = (), node_outputs: Sequence[NodeOutput] = (),
+             modal: Mapping[str, Sequence[str]] | None = None) -> Assembly:
+    """The input weights and output combinations of Eq. (9) (see :func:`asymmetric_plant`).
+
+    Parameters
+    ----------
+    halves : ``{"symmetric": ..., "antisymmetric": ...}``, objects with named ``inputs`` and
+        ``outputs`` and ``input_index`` / ``output_index`` (state-space or frequency-domain
+        half-model plants).
+    actuators, plane_nodes, node_outputs : as :func:`asymmetric_plant`.
+    modal : per half, the half outputs that are modal coordinates (``xi_<i>``), output as
+        ``s_xi_<i>`` / ``a_xi_<i>``.
+    """
     in_cols: list[tuple[str, dict[str, dict[str, float]]]] = []  # name -> {half: {inp: w}}
     out_rows: list[tuple[str, dict[str, dict[str, float]]]] = []
     act_inputs: set[str] = set()
@@ -143,10 +190,8 @@ def asymmetric_plant(
             out_rows.append((f"{no.label}_left", {"symmetric": {no.label: par},
                                                   "antisymmetric": {no.label: -par}}))
     for pre, half in (("s_", "symmetric"), ("a_", "antisymmetric")):
-        p = halves[half]
-        for st in p.states:
-            if st.startswith("xi_") and not st.startswith("xi_dot"):
-                out_rows.append((pre + st, {half: {st: 1.0}}))
+        for st in (modal or {}).get(half, ()):
+            out_rows.append((pre + st, {half: {st: 1.0}}))
 
     m = len(in_cols)
     w = {h: np.zeros((len(p.inputs), m)) for h, p in halves.items()}
@@ -160,16 +205,34 @@ def asymmetric_plant(
         for h, terms in parts.items():
             for y, v in terms.items():
                 kk[h][i, halves[h].output_index(y)] = v
-    ns, na = ps.n_states, pa.n_states
-    a = np.zeros((ns + na, ns + na))
-    a[:ns, :ns] = ps.A
-    a[ns:, ns:] = pa.A
-    b = np.vstack([ps.B @ w["symmetric"], pa.B @ w["antisymmetric"]])
-    c = np.hstack([kk["symmetric"] @ ps.C, kk["antisymmetric"] @ pa.C])
-    d = kk["symmetric"] @ ps.D @ w["symmetric"] + kk["antisymmetric"] @ pa.D @ w["antisymmetric"]
-    states = [f"s_{x}" for x in ps.states] + [f"a_{x}" for x in pa.states]
-    info = {"velocity": ps.info.get("velocity"), "density": ps.info.get("density"),
-            "q": ps.info.get("q"), "n_states_symmetric": ns, "n_states_antisymmetric": na,
+    return Assembly(tuple(n for n, _ in in_cols), tuple(n for n, _ in out_rows), w, kk)
+
+
+def asymmetric_response(
+    symmetric: FrequencyModel,
+    antisymmetric: FrequencyModel,
+    *,
+    actuators: Sequence[ActuatorPort],
+    plane_nodes: Sequence[int] = (),
+    node_outputs: Sequence[NodeOutput] = (),
+    name: str = "asymmetric plant",
+) -> FrequencyModel:
+    """The asymmetric aircraft's frequency response from its half models' (Eq. 9), the
+    frequency-domain counterpart of :func:`asymmetric_plant` (same maps and signal names):
+    :math:`G = K_s G_s W_s + K_a G_a W_a`.
+
+    ``symmetric``, ``antisymmetric``: half-model responses (e.g.
+    :func:`~aeroservo.ase.gaf_plant.gaf_plant` with ``actuator_labels``), actuators
+    disconnected, with the modal-coordinate outputs ``xi_<i>``.
+    """
+    halves = {"symmetric": symmetric, "antisymmetric": antisymmetric}
+    modal = {h: [o for o in p.outputs if o.startswith("xi_") and not o.startswith("xi_dot")]
+             for h, p in halves.items()}
+    asm = assembly(halves, actuators=actuators, plane_nodes=plane_nodes,
+                   node_outputs=node_outputs, modal=modal)
+    info = {"velocity": symmetric.info.get("velocity"),
+            "density": symmetric.info.get("density"), "q": symmetric.info.get("q"),
+            "k_max": symmetric.info.get("k_max"),
             "actuators": tuple(port.name for port in actuators)}
-    return StateSpaceModel(a, b, c, d, states, [n for n, _ in in_cols],
-                           [n for n, _ in out_rows], name=name, info=info)
+    return combined([(p, asm.weights[h], asm.combination[h]) for h, p in halves.items()],
+                    asm.inputs, asm.outputs, name=name, info=info)

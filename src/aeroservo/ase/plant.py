@@ -61,7 +61,7 @@ from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.rfa import RFA
 from aeroservo.structure.modes import ModalBasis
 
-__all__ = ["NodeOutput", "aeroelastic_plant", "dynamic_pressure"]
+__all__ = ["NodeOutput", "aeroelastic_plant", "dynamic_pressure", "modal_damping"]
 
 COMPONENTS = ("tx", "ty", "tz", "rx", "ry", "rz")
 
@@ -94,6 +94,27 @@ def dynamic_pressure(density: float, velocity: float) -> float:
     except OverflowError:
         q = math.inf
     return finite_result(f"dynamic pressure of {density!r} kg/m^3 at {velocity!r} m/s", q)
+
+
+def modal_damping(basis: ModalBasis, damping: float | Sequence[float] = 0.0,
+                  Bhh: np.ndarray | None = None, *, name: str = "plant") -> np.ndarray:
+    """The generalized damping matrix of a modal basis (N s/m per unit modal coordinate):
+    modal structural damping ratios :math:`\\zeta` (one, or one per mode) as
+    :math:`B = \\mathrm{diag}(2\\zeta\\omega M)` with :math:`\\omega^2 = K_{ii}/M_{ii}`
+    (rigid-body modes: none), plus an explicit ``Bhh`` when given."""
+    n = basis.n_modes
+    zeta_in = real_array(f"{name}: damping", damping)
+    if zeta_in.ndim > 1 or (zeta_in.ndim == 1 and zeta_in.shape != (n,)):
+        raise ModelError(f"{name}: damping: expected one ratio or {n} (one per mode), got "
+                         f"shape {zeta_in.shape}")
+    zeta = np.broadcast_to(zeta_in, (n,))
+    if np.any(zeta < 0):
+        raise ModelError(f"{name}: damping ratios must be finite and >= 0")
+    omega = np.sqrt(np.clip(np.diag(basis.Khh) / np.diag(basis.Mhh), 0.0, None))
+    bhh = np.diag(2.0 * zeta * omega * np.diag(basis.Mhh))
+    if Bhh is not None:
+        bhh = bhh + real_array(f"{name}: Bhh", Bhh, (n, n))
+    return bhh
 
 
 def aeroelastic_plant(
@@ -174,17 +195,7 @@ def aeroelastic_plant(
     a0, a1, a2 = rfa.A0, rfa.A1, rfa.A2
     dmat, emat, rmat = rfa.D, rfa.E, rfa.R
     n_lag = rfa.n_states
-    zeta_in = real_array(f"{name}: damping", damping)
-    if zeta_in.ndim > 1 or (zeta_in.ndim == 1 and zeta_in.shape != (n,)):
-        raise ModelError(f"{name}: damping: expected one ratio or {n} (one per mode), got "
-                         f"shape {zeta_in.shape}")
-    zeta = np.broadcast_to(zeta_in, (n,))
-    if np.any(zeta < 0):
-        raise ModelError(f"{name}: damping ratios must be finite and >= 0")
-    omega = np.sqrt(np.clip(np.diag(basis.Khh) / np.diag(basis.Mhh), 0.0, None))
-    bhh = np.diag(2.0 * zeta * omega * np.diag(basis.Mhh))
-    if Bhh is not None:
-        bhh = bhh + real_array(f"{name}: Bhh", Bhh, (n, n))
+    bhh = modal_damping(basis, damping, Bhh, name=name)
     hh = slice(0, n)
     mbar = basis.Mhh - q * (L / velocity) ** 2 * a2[hh, hh]
     try:

@@ -18,6 +18,7 @@ Minimum-State method for compact simulation plants (``"minimum_state"``).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import logging
 from collections.abc import Callable, Collection, Mapping, Sequence
@@ -31,7 +32,9 @@ from aeroservo.aero.cache import AICCache, hash_arrays, resolve_cache, source_fi
 from aeroservo.aero.gaf import GAF, generalized_aero_forces
 from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft
 from aeroservo.ase.aircraft import node_outputs as sensor_outputs
-from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant
+from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant, asymmetric_response
+from aeroservo.ase.frequency import FrequencyModel
+from aeroservo.ase.gaf_plant import GafInterpolation, gaf_plant, quasi_steady_rfa
 from aeroservo.ase.plant import NodeOutput, aeroelastic_plant
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ModelError
@@ -199,15 +202,38 @@ class AircraftPlants:
             node_outputs=self.node_outputs,
             hinge_moment_names=[a.hinge_moment for a in acts],
             name=f"{ac.name} {symmetry}")
-        free = disconnected_set(ac, actuator)
-        gains = {}
-        for a in acts:
-            if a.name not in free:
-                dk = ac.half_factor(a) * a.k_nominal - basis.spring(a.spring).stiffness
-                gains[(f"M_{a.name}", f"delta_a_{a.name}")] = -dk
+        gains = self._half_gains(symmetry, actuator)
         if not gains:
             return p
         return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+
+    def _half_gains(self, symmetry: Symmetry, actuator: Configuration) -> dict:
+        """Feedback gains connecting the actuators of a half model not in ``actuator``'s
+        disconnected set (the stiffness added to the free-play basis)."""
+        ac = self.aircraft
+        basis = self.bases[symmetry]
+        free = disconnected_set(ac, actuator)
+        gains = {}
+        for a in ac.actuators_in(symmetry):
+            if a.name not in free:
+                dk = ac.half_factor(a) * a.k_nominal - basis.spring(a.spring).stiffness
+                gains[(f"M_{a.name}", f"delta_a_{a.name}")] = -dk
+        return gains
+
+    def _asymmetric_gains(self, actuator: Configuration) -> dict:
+        """Feedback gains connecting the asymmetric aircraft's actuators not in
+        ``actuator``'s disconnected set (physical moments, each side)."""
+        ac = self.aircraft
+        free = disconnected_set(ac, actuator)
+        gains = {}
+        for a in ac.actuators:
+            if a.name in free:
+                continue
+            sym = ac.actuator_symmetries(a)[0]
+            soft = self.bases[sym].spring(a.spring).stiffness / ac.half_factor(a)
+            for side in a.sides():
+                gains[(a.signal("M", side), a.signal("delta_a", side))] = -(a.k_nominal - soft)
+        return gains
 
     def asymmetric(self, velocity: float, actuator: Configuration = "disconnected"
                    ) -> StateSpaceModel:
@@ -222,18 +248,54 @@ class AircraftPlants:
         p = asymmetric_plant(ps, pa, actuators=[self._port(a) for a in ac.actuators],
                              plane_nodes=ac.plane_nodes, node_outputs=self.node_outputs,
                              name=f"{ac.name} asymmetric")
-        free = disconnected_set(ac, actuator)
-        gains = {}
-        for a in ac.actuators:
-            if a.name in free:
-                continue
-            sym = ac.actuator_symmetries(a)[0]
-            soft = self.bases[sym].spring(a.spring).stiffness / ac.half_factor(a)
-            for side in a.sides():
-                gains[(a.signal("M", side), a.signal("delta_a", side))] = -(a.k_nominal - soft)
+        gains = self._asymmetric_gains(actuator)
         if not gains:
             return p
         return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+
+    def half_response(self, symmetry: Symmetry, velocity: float,
+                      actuator: Configuration = "disconnected", *,
+                      interpolation: GafInterpolation | None = None) -> FrequencyModel:
+        """The half model's frequency response on the tabulated GAFs (Eq. 6 in the frequency
+        domain, :func:`~aeroservo.ase.gaf_plant.gaf_plant`): the signals of :meth:`half`
+        (a control input is the rotation only)."""
+        ac = self.aircraft
+        acts = ac.actuators_in(symmetry)
+        p = gaf_plant(
+            self.bases[symmetry], self.gafs[symmetry], velocity=velocity,
+            density=self.density, actuators=[a.spring for a in acts],
+            actuator_labels=[a.name for a in acts], control_inputs=ac.trim_columns(symmetry),
+            damping=self.damping, node_outputs=self.node_outputs,
+            hinge_moment_names=[a.hinge_moment for a in acts], interpolation=interpolation,
+            name=f"{ac.name} {symmetry} (tabulated GAFs)")
+        gains = self._half_gains(symmetry, actuator)
+        if not gains:
+            return p
+        return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+
+    def asymmetric_response(self, velocity: float, actuator: Configuration = "disconnected",
+                            *, interpolation: GafInterpolation | None = None
+                            ) -> FrequencyModel:
+        """The asymmetric aircraft's frequency response on the tabulated GAFs (Eq. 9 of the
+        half models' :meth:`half_response`), with the signals of :meth:`asymmetric`."""
+        ac = self.aircraft
+        halves = [self.half_response(s, velocity, "disconnected", interpolation=interpolation)
+                  for s in SYMMETRIES]
+        p = asymmetric_response(*halves, actuators=[self._port(a) for a in ac.actuators],
+                                plane_nodes=ac.plane_nodes, node_outputs=self.node_outputs,
+                                name=f"{ac.name} asymmetric (tabulated GAFs)")
+        gains = self._asymmetric_gains(actuator)
+        if not gains:
+            return p
+        return p.feedback(gains, name=f"{p.name} {_label(actuator)}")
+
+    def quasi_steady(self, interpolation: GafInterpolation | None = None) -> AircraftPlants:
+        """These plants with the k -> 0 limit of the interpolated GAFs as their rational
+        approximation (:func:`~aeroservo.ase.gaf_plant.quasi_steady_rfa`): state-space
+        plants whose steady states (:func:`~aeroservo.ase.frequency.steady_gain`) are those
+        of :meth:`asymmetric_response` / :meth:`half_response`, not models of the dynamics."""
+        rfas = {s: quasi_steady_rfa(g, interpolation) for s, g in self.gafs.items()}
+        return dataclasses.replace(self, rfas=rfas, rfa_kind="quasi-steady")
 
 
 def _label(config: Configuration) -> str:
