@@ -1,0 +1,264 @@
+r"""Harmonic-balance prediction of an aircraft's free-play limit cycles for a maneuver scenario:
+at given speeds and as a branch in speed (issue 15; ``aeroservo lco predict MODEL|CASE``).
+
+The linear part at one speed is :func:`~aeroservo.studies.harmonic.scenario_harmonic_plant`
+(the tabulated GAFs, or the rational approximation the time simulation integrates); the
+solver and the continuation are :func:`~aeroservo.analysis.harmonic.harmonic_balance` and
+:func:`~aeroservo.analysis.harmonic.continue_branch`. The family in speed,
+:math:`V \mapsto` HarmonicPlant (:func:`scenario_family`), builds the scenario at each speed
+as a time simulation of it would: the 1-g trim with free play at V (Eq. 11), the scenario's
+command sized at V (e.g. the step into the middle of the free-play zone), and the controller
+of the first speed held fixed along the branch (a fixed-gain PI; an automatic design would
+make the family jump where the design changes).
+
+Initial guess (:func:`initial_guess`), without a time simulation: the frequency of the
+disconnected plant's unstable root (the actuator-free flutter the free play lets grow); an
+element whose steady signal with the connected springs (:math:`\bar s`) lies inside its
+free-play zone starts at the zone's centre with 1.5 times the zone's half-width, any other at
+:math:`\bar s` with 0.2 times it (1.5 times when no element's is inside).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from aeroservo.analysis.harmonic import (
+    HarmonicSolution,
+    LCOBranch,
+    continue_branch,
+    harmonic_balance,
+)
+from aeroservo.errors import ModelError
+from aeroservo.studies.harmonic import (
+    LoopHarmonicPlant,
+    RationalAero,
+    TabulatedAero,
+    scenario_harmonic_plant,
+)
+
+__all__ = ["AircraftLCOPrediction", "case_study_factory", "initial_guess",
+           "model_study_factory", "predict_aircraft_lco", "scenario_family"]
+
+#: scenarios with free play and constant commands (a periodic steady state exists)
+PERIODIC_SCENARIOS = ("open-loop-step", "roll-step-freeplay")
+
+
+def initial_guess(plant: LoopHarmonicPlant, frequency_hz: float) -> dict:
+    """Keyword arguments of :func:`~aeroservo.analysis.harmonic.harmonic_balance` starting
+    the cycle of ``plant`` at ``frequency_hz`` (module notes)."""
+    _, s_bar = plant.mean()
+    zones = []
+    for e in plant.elements:
+        bp = e.breakpoints
+        if len(bp) < 2:
+            raise ModelError(f"initial guess: element {e.label} has no zone (breakpoints "
+                             f"{bp}); give the guess explicitly")
+        zones.append((bp[0], bp[-1]))
+    inside = [lo < sb < hi for (lo, hi), sb in zip(zones, s_bar, strict=True)]
+    amps, offs = [], []
+    for (lo, hi), sb, ins in zip(zones, s_bar, inside, strict=True):
+        amps.append((1.5 if ins or not any(inside) else 0.2) * 0.5 * (hi - lo))
+        offs.append(0.5 * (lo + hi) if ins else float(sb))
+    return {"frequency_hz": float(frequency_hz), "amplitudes": amps,
+            "phases": [0.0] * len(amps), "offsets": offs}
+
+
+def model_study_factory(plants, *, gap_deg: float | tuple[float, float] = 0.5,
+                        aileron_command_deg: float = -0.5, actuator: str | None = None,
+                        roll_rate: str = "roll_rate", pitch_actuator: str | None = None,
+                        design_speed: float = 25.0) -> Callable[[float], object]:
+    """``speed -> ManeuverStudy`` of a model (:func:`~aeroservo.studies.scenarios.
+    maneuver_study` with these settings), the PI controller designed once at
+    ``design_speed`` (m/s) and held fixed."""
+    from aeroservo.studies.scenarios import maneuver_study
+
+    kw = dict(gap_deg=gap_deg, aileron_command_deg=aileron_command_deg, actuator=actuator,
+              roll_rate=roll_rate, pitch_actuator=pitch_actuator)
+    base = maneuver_study(plants, speed=design_speed, **kw)
+
+    def study_at(speed: float):
+        if speed == base.speed:
+            return base
+        return maneuver_study(plants, speed=speed, design=base.design, **kw)
+
+    return study_at
+
+
+def case_study_factory(spec, plants, design_speed: float | None = None
+                       ) -> Callable[[float], object]:
+    """``speed -> ManeuverStudy`` of a case file (:class:`~aeroservo.studies.cases.CaseSpec`,
+    as ``aeroservo run`` builds it), its controller (designed or fixed) taken at
+    ``design_speed`` (default the case's first speed) and held fixed."""
+    import dataclasses
+
+    from aeroservo.studies.cases import _study
+
+    if spec.scenario not in PERIODIC_SCENARIOS:
+        what = f"scenario {spec.scenario!r}" if spec.scenario else "a command history"
+        raise ModelError(f"{spec.path}: [simulation] has {what}; harmonic balance needs a "
+                         f"periodic steady state: scenario {' or '.join(PERIODIC_SCENARIOS)}")
+    v0 = spec.speeds[0] if design_speed is None else float(design_speed)
+    base = _study(spec, plants, v0)
+    fixed = spec
+    if spec.closed_loop:
+        fixed = dataclasses.replace(spec, design=None, kp=base.design.kp, ki=base.design.ki)
+
+    def study_at(speed: float):
+        if speed == v0:
+            return base
+        return _study(fixed, plants, speed)
+
+    return study_at
+
+
+def scenario_family(scenario: str, study_at: Callable[[float], object], *,
+                    aero: TabulatedAero | RationalAero | None = None,
+                    outputs: Sequence[str] = ()) -> Callable[[float], LoopHarmonicPlant]:
+    """``speed -> HarmonicPlant`` of ``scenario`` (module notes), one plant per speed
+    (cached)."""
+    if scenario not in PERIODIC_SCENARIOS:
+        raise ModelError(f"scenario {scenario!r}: harmonic balance needs free play and a "
+                         f"constant command, i.e. one of {list(PERIODIC_SCENARIOS)}")
+
+    @functools.lru_cache(maxsize=64)
+    def family(speed: float) -> LoopHarmonicPlant:
+        return scenario_harmonic_plant(scenario, study_at(float(speed)), aero=aero,
+                                       outputs=outputs)
+
+    return family
+
+
+def _solve(plant: LoopHarmonicPlant, study, speed: float, done: list, speeds: list,
+           case: str) -> HarmonicSolution:
+    """The cycle at ``speed``: from the cycle of the nearest speed solved before, else from
+    :func:`initial_guess` at the disconnected root's frequency (then 1.25 and 1.5 times it,
+    the cycle lying between the disconnected and the connected frequencies)."""
+    guesses = []
+    if done:
+        near = min(range(len(done)), key=lambda i: abs(speeds[i] - speed))
+        s = done[near]
+        guesses.append({"frequency_hz": s.frequency_hz, "amplitudes": s.amplitudes,
+                        "phases": s.phases, "offsets": s.offsets})
+    f0 = study.disconnected_root_hz
+    if math.isfinite(f0):
+        guesses += [initial_guess(plant, f0 * r) for r in (1.0, 1.25, 1.5)]
+    if not guesses:
+        raise ModelError(f"{case} at {speed:g} m/s: the disconnected plant has no unstable "
+                         "oscillatory root (no free-play flutter to limit): no LCO guess")
+    last: Exception | None = None
+    for g in guesses:
+        try:
+            return harmonic_balance(plant, **g, case=f"{case} at {speed:g} m/s")
+        except ModelError as exc:
+            last = exc
+    raise ModelError(f"{case} at {speed:g} m/s: no limit cycle found from {len(guesses)} "
+                     f"guesses ({last})")
+
+
+def _solution_dict(s: HarmonicSolution, elements: Sequence, speed: float) -> dict:
+    return {"speed": speed, "frequency_hz": s.frequency_hz, "stable": s.stable,
+            "growth_rate": s.growth_rate, "converged": s.converged, "residual": s.residual,
+            "elements": {e.output: {"amplitude_deg": math.degrees(a), "phase_deg":
+                                    math.degrees(p), "offset_deg": math.degrees(b)}
+                         for e, a, p, b in zip(elements, s.amplitudes, s.phases, s.offsets,
+                                               strict=True)},
+            "outputs": {n: {"amplitude": a, "phase_deg": math.degrees(p), "mean": m}
+                        for n, a, p, m in zip(s.outputs, s.output_amplitudes,
+                                              s.output_phases, s.output_means, strict=True)}}
+
+
+@dataclass(frozen=True, eq=False)
+class AircraftLCOPrediction:
+    """Harmonic-balance limit cycles of a scenario: one cycle per requested speed and,
+    optionally, the branch in speed.
+
+    Attributes
+    ----------
+    model, scenario, aero : what was predicted, on which aerodynamics.
+    speeds, points : the requested speeds (m/s) and their cycles.
+    elements : the free-play elements (signal names).
+    branch : the continued branch (:class:`~aeroservo.analysis.harmonic.LCOBranch`) or None.
+    """
+
+    model: str
+    scenario: str
+    aero: str
+    speeds: tuple[float, ...]
+    points: tuple[HarmonicSolution, ...]
+    elements: tuple
+    branch: LCOBranch | None = None
+
+    def as_dict(self) -> dict:
+        """JSON-ready: angles in degrees, frequencies in Hz, speeds in m/s."""
+        out = {"model": self.model, "scenario": self.scenario, "aerodynamics": self.aero,
+               "points": [_solution_dict(s, self.elements, v)
+                          for v, s in zip(self.speeds, self.points, strict=True)],
+               "branch": None}
+        b = self.branch
+        if b is not None:
+            out["branch"] = {
+                "parameter": b.parameter, "unit": b.unit, "stop": b.stop,
+                "points": [_solution_dict(s, self.elements, v)
+                           for v, s in zip(b.values, b.solutions, strict=True)],
+                "folds": [{"speed": f.parameter, "frequency_hz": f.solution.frequency_hz,
+                           "amplitudes_deg": [math.degrees(a) for a in f.solution.amplitudes]}
+                          for f in b.folds]}
+        return out
+
+
+def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
+                         speeds: Sequence[float], aero: TabulatedAero | RationalAero | None
+                         = None, branch: tuple[float, float] | None = None,
+                         outputs: Sequence[str] = ("roll_rate",), max_points: int = 60,
+                         model: str = "", progress: Callable[[str], None] | None = None
+                         ) -> AircraftLCOPrediction:
+    """The scenario's limit cycle at each of ``speeds`` (m/s; each solved from
+    :func:`initial_guess`) and, with ``branch = (low, high)``, the branch continued from the
+    first speed over that speed range in both directions (pseudo-arclength, folds located,
+    stability of every point).
+
+    Raises
+    ------
+    ModelError
+        A speed without a converged cycle (the message names it), bad speeds or scenario.
+    """
+    say = progress or (lambda _m: None)
+    vs = [float(v) for v in speeds]
+    if not vs or not all(math.isfinite(v) and v > 0 for v in vs):
+        raise ModelError(f"speeds: expected one or more finite speeds > 0 (m/s), got {vs}")
+    aero = TabulatedAero() if aero is None else aero
+    fam = scenario_family(scenario, study_at, aero=aero, outputs=outputs)
+    points: list[HarmonicSolution] = []
+    for v in vs:
+        say(f"harmonic balance at {v:g} m/s")
+        points.append(_solve(fam(v), study_at(v), v, points, vs, f"{model} {scenario}"))
+    br = None
+    if branch is not None:
+        lo, hi = (float(x) for x in branch)
+        first = points[0]
+        parts = []
+        for direction in (1.0, -1.0):
+            say(f"continuation from {vs[0]:g} m/s {'up' if direction > 0 else 'down'}")
+            parts.append(continue_branch(
+                fam, vs[0], frequency_hz=first.frequency_hz, amplitudes=first.amplitudes,
+                phases=first.phases, offsets=first.offsets, bounds=(lo, hi),
+                direction=direction, max_points=max_points,
+                case=f"{model} {scenario}"))
+        up, down = parts
+        n_down = len(down.values)
+        order = list(range(n_down - 1, 0, -1))
+        values = tuple(down.values[i] for i in order) + up.values
+        sols = tuple(down.solutions[i] for i in order) + up.solutions
+        folds = tuple(f.__class__(f.parameter, f.solution, n_down - 2 - f.after)
+                      for f in down.folds) + tuple(
+            f.__class__(f.parameter, f.solution, f.after + n_down - 1) for f in up.folds)
+        br = LCOBranch(parameter=up.parameter, unit=up.unit, values=values, solutions=sols,
+                       folds=folds, elements=up.elements, homogeneous=up.homogeneous,
+                       stop=f"down: {down.stop}; up: {up.stop}")
+    elements = fam(vs[0]).elements
+    return AircraftLCOPrediction(model=model, scenario=scenario, aero=aero.name,
+                                 speeds=tuple(vs), points=tuple(points),
+                                 elements=tuple(elements), branch=br)
