@@ -24,6 +24,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from aeroservo.analysis.harmonic import (
     HarmonicSolution,
@@ -40,7 +41,7 @@ from aeroservo.studies.harmonic import (
 )
 
 __all__ = ["AircraftLCOPrediction", "case_study_factory", "initial_guess",
-           "model_study_factory", "predict_aircraft_lco", "scenario_family"]
+           "model_study_factory", "predict_aircraft_lco", "predict_lco", "scenario_family"]
 
 #: scenarios with free play and constant commands (a periodic steady state exists)
 PERIODIC_SCENARIOS = ("open-loop-step", "roll-step-freeplay")
@@ -262,3 +263,72 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
     return AircraftLCOPrediction(model=model, scenario=scenario, aero=aero.name,
                                  speeds=tuple(vs), points=tuple(points),
                                  elements=tuple(elements), branch=br)
+
+
+def _is_case_file(target: str | Path) -> bool:
+    p = Path(target)
+    if p.suffix.lower() != ".toml" or not p.is_file():
+        return False
+    import tomllib
+
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False  # the model reader reports it with its line
+    return "simulation" in data or "flight" in data
+
+
+def predict_lco(target: str | Path, *, scenario: str | None = None,
+                speeds: Sequence[float] | None = None,
+                branch: tuple[float, float] | None = None,
+                aero: TabulatedAero | RationalAero | None = None,
+                gap_deg: float | tuple[float, float] = 0.5,
+                aileron_command_deg: float = -0.5, actuator: str | None = None,
+                max_points: int = 60, progress: Callable[[str], None] | None = None
+                ) -> AircraftLCOPrediction:
+    """``aeroservo lco predict MODEL|CASE`` for an aircraft: the harmonic-balance LCOs of a
+    scenario at ``speeds`` and, with ``branch = (low, high)`` (m/s), the branch in speed
+    (:func:`predict_aircraft_lco`).
+
+    ``target`` is a case file (a TOML file with ``[flight]`` / ``[simulation]``: model,
+    speeds, free play, trim command, controller and scenario are the file's; ``speeds`` and
+    ``scenario`` override its) or a model (a built-in aircraft name, a model file or a
+    Nastran deck; then ``scenario`` (default ``open-loop-step``), ``speeds`` (default 25 m/s),
+    ``gap_deg``, ``aileron_command_deg`` and ``actuator`` describe the run as for
+    :func:`~aeroservo.studies.scenarios.maneuver_study`). Plants: the Minimum-State ones of
+    the time simulation (their GAFs are the tabulated ones of :class:`TabulatedAero`).
+    """
+    import dataclasses
+
+    if _is_case_file(target):
+        from aeroservo.studies.cases import case_plants, read_case
+
+        spec = read_case(target)
+        if scenario is not None:
+            spec = dataclasses.replace(spec, scenario=scenario, command_signal=None)
+        if speeds is not None:
+            spec = dataclasses.replace(spec, speeds=tuple(float(v) for v in speeds))
+        plants = dataclasses.replace(case_plants(spec), density=spec.density)
+        study_at = case_study_factory(spec, plants)
+        name = spec.model_name or str(spec.model_file)
+        sc = spec.scenario
+        vs = list(spec.speeds)
+    else:
+        from aeroservo.ase.plants import aircraft_plants
+        from aeroservo.models.registry import resolve_model
+
+        ac = resolve_model(target, command="lco predict")
+        vs = [25.0] if speeds is None else [float(v) for v in speeds]
+        if not vs or not all(math.isfinite(v) and v > 0 for v in vs):
+            raise ModelError(f"speeds: expected one or more finite speeds > 0 (m/s), got {vs}")
+        sc = scenario or "open-loop-step"
+        if sc not in PERIODIC_SCENARIOS:
+            raise ModelError(f"scenario {sc!r}: harmonic balance needs free play and a "
+                             f"constant command, i.e. one of {list(PERIODIC_SCENARIOS)}")
+        plants = aircraft_plants(ac, rfa="minimum_state")
+        study_at = model_study_factory(plants, gap_deg=gap_deg,
+                                       aileron_command_deg=aileron_command_deg,
+                                       actuator=actuator, design_speed=vs[0])
+        name = ac.name
+    return predict_aircraft_lco(sc, study_at, speeds=vs, aero=aero, branch=branch,
+                                max_points=max_points, model=name, progress=progress)
