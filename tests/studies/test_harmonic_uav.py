@@ -17,9 +17,9 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.optimize import fsolve
 
 from aeroservo.analysis.harmonic import harmonic_balance
+from aeroservo.analysis.harmonic.multi import multi_harmonic_balance
 from aeroservo.ase.frequency import state_space_response
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.nonlinear import simulate
@@ -235,7 +235,7 @@ def test_harmonic_balance_right_aileron_and_means(balanced, simulated, scenario,
                    "has a third harmonic of 35-45 % of its first (the aileron leaves the "
                    "zone by a third of its amplitude); the frequency comes out about 9 % high."
                    " The same plant with five harmonics matches the simulation to 0.1 % "
-                   "(test_multiharmonic_balance_on_the_same_plant_matches_the_simulation)")
+                   "(test_five_harmonic_balance_against_the_simulation)")
 @pytest.mark.parametrize("aero", list(AEROS))
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_harmonic_balance_frequency_within_5_percent(balanced, simulated, scenario, aero):
@@ -247,8 +247,8 @@ def test_harmonic_balance_frequency_within_5_percent(balanced, simulated, scenar
 @pytest.mark.xfail(strict=True, reason="the left aileron (linear, outside its zone) moves "
                    "about 10 % of the right one's amplitude, driven through the structure by "
                    "the right free play's force, whose describing function misses the "
-                   "simulated first harmonic by about 20 % (waveform): 20-40 % low; five "
-                   "harmonics on the same plant match it to 1 %")
+                   "simulated first harmonic by 15-30 % in magnitude and phase (waveform): "
+                   "20-40 % low; five harmonics on the same plant match it to 0.5 %")
 @pytest.mark.parametrize("aero", list(AEROS))
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_harmonic_balance_left_aileron_within_5_percent(balanced, simulated, scenario, aero):
@@ -256,52 +256,32 @@ def test_harmonic_balance_left_aileron_within_5_percent(balanced, simulated, sce
     assert balanced[(scenario, aero)].amplitudes[1] == pytest.approx(amp[1], rel=0.05)
 
 
-def _multiharmonic(plant, omega, s0, s1, n_harm, n_samples=256):
-    """Harmonic balance with harmonics 1..n_harm (alternating frequency/time: the elements'
-    forces from samples of s over a period, their Fourier coefficients by the FFT sum), on the
-    same plant: unknowns omega, the means and the harmonics of s, the phase of the first
-    element's first harmonic fixed. Returns (omega, means, harmonics (n, n_harm))."""
-    n = len(plant.elements)
-    h0, s_bar = plant.mean()
-    th = 2 * np.pi * np.arange(n_samples) / n_samples
-    e = np.exp(1j * np.outer(np.arange(1, n_harm + 1), th))
-    scale = float(np.abs(s1).max())
-
-    def unpack(x):
-        c = x[1 + n:].reshape(n, n_harm, 2) * scale
-        return x[0] * omega, x[1:1 + n] * scale, c[..., 0] + 1j * c[..., 1]
-
-    def residual(x):
-        w, m, sh = unpack(x)
-        s = m[:, None] + np.real(sh @ e)
-        u = np.array([el.force(si) for el, si in zip(plant.elements, s, strict=True)])
-        uh = 2.0 * (u @ e.conj().T) / n_samples
-        out = [(m - h0 @ u.mean(axis=1) - s_bar) / scale]
-        for h in range(n_harm):
-            r = (sh[:, h] - plant.harmonic((h + 1) * w) @ uh[:, h]) / scale
-            out += [r.real, r.imag]
-        return np.concatenate([*out, [sh[0, 0].imag / scale]])
-
-    sh0 = np.zeros((n, n_harm), complex)
-    sh0[:, 0] = s1 * np.exp(-1j * np.angle(s1[0]))
-    x0 = np.concatenate([[1.0], s0 / scale, np.stack([sh0.real, sh0.imag], -1).ravel() / scale])
-    x, _, ier, msg = fsolve(residual, x0, full_output=True, xtol=1e-12)
-    assert ier == 1, msg
-    assert np.abs(residual(x)).max() < 1e-9
-    return unpack(x)
+@pytest.fixture(scope="module")
+def multi(balanced, harmonic):
+    """Harmonic balance with harmonics 1..5 from the one-harmonic cycles."""
+    return {key: multi_harmonic_balance(harmonic[key], sol, harmonics=5, case=str(key))
+            for key, sol in balanced.items()}
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("aero", list(AEROS))
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_multiharmonic_balance_on_the_same_plant_matches_the_simulation(harmonic, simulated,
-                                                                        scenario):
-    """Independent check of the reason for the frequency error: balancing five harmonics on
-    the same plant (rational aerodynamics, the simulated system) reproduces the simulated
-    frequency to 0.2 % and the first-harmonic amplitudes to 1 %; the single-harmonic error is
-    the describing function's, not the plant's."""
-    d = simulated[scenario]
-    hp = harmonic[(scenario, "rational")]
-    w, m, sh = _multiharmonic(hp, 2 * math.pi * d["f"], d["S0"], d["S1"], 5)
-    assert w / (2 * math.pi) == pytest.approx(d["f"], rel=2e-3)
-    assert np.allclose(np.abs(sh[:, 0]), _sim_amplitudes(d), rtol=1e-2)
-    assert np.allclose(m, d["S0"], rtol=1e-3)
+def test_five_harmonic_balance_against_the_simulation(multi, simulated, scenario, aero):
+    """The acceptance with harmonics 1..5: frequency and both first-harmonic amplitudes
+    within 5 % of the time simulation on the simulated (rational) aerodynamics, in fact to
+    0.1 % and 0.5 %: the one-harmonic error is the describing function's, not the plant's.
+    On the tabulated GAFs the frequency and the right aileron are within 2 %; the left one
+    (10 % of the right's motion) is 5-10 % low there, the difference between the exact and
+    the fitted aerodynamics (the two loops' left rows differ by about 25 % at the LCO
+    frequency, test_tabulated_option_limit_and_rfa_consistency)."""
+    m, d = multi[(scenario, aero)], simulated[scenario]
+    amp = _sim_amplitudes(d)
+    assert m.converged and m.stable
+    if aero == "rational":
+        assert m.frequency_hz == pytest.approx(d["f"], rel=1e-3)
+        assert np.allclose(m.amplitudes, amp, rtol=5e-3)
+        assert np.allclose(m.offsets, d["S0"], rtol=2e-3)
+    else:
+        assert m.frequency_hz == pytest.approx(d["f"], rel=0.02)
+        assert m.amplitudes[0] == pytest.approx(amp[0], rel=0.02)
+        assert m.amplitudes[1] == pytest.approx(amp[1], rel=0.10)
