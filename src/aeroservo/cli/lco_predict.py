@@ -63,13 +63,25 @@ def register_builder(name: str, builder: Builder) -> None:
 
 
 def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
-    """Aircraft models and case files: not available yet (the aircraft's harmonic-balance
-    plant is issue 15's UAV part); the model name is checked first."""
-    from aeroservo.cli.app import resolve_aircraft
+    """Aircraft models and case files (issue 15): the scenario's LCO branch over the speed
+    range by :func:`aeroservo.studies.lco_prediction.predict_lco` (a case file's model,
+    free play, trim, controller and scenario; a model: the open-loop step of the paper's
+    Fig. 4 with 0.5 deg half-gaps), continued from the case's first speed (a model: 25 m/s)
+    brought into the range, on the tabulated GAFs."""
+    from aeroservo.studies.lco_prediction import predict_lco
 
-    resolve_aircraft(request.model, "lco predict")
-    raise ModelError(f"lco predict: {request.model}: harmonic balance of aircraft models is "
-                     "not yet available (only the typical section conner1997)")
+    gap_deg = None if request.gap is None else math.degrees(request.gap)
+    pred = predict_lco(request.model, branch=(request.speed_min, request.speed_max),
+                       gap_deg=gap_deg)
+    br = pred.branch
+    note = (f"{pred.scenario}, {pred.aero}, continued from {pred.speeds[0]:.4g} m/s "
+            f"({br.stop})")
+    bp = pred.elements[0].breakpoints
+    return [NamedBranch(pred.scenario, br, note)], {
+        "u_f": None, "gap_deg": math.degrees(0.5 * (bp[-1] - bp[0])),
+        "element": pred.elements[0].output, "elements": [e.output for e in pred.elements],
+        "outputs": list(br.solutions[0].outputs), "scenario": pred.scenario,
+        "aerodynamics": pred.aero}
 
 
 def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:

@@ -26,12 +26,16 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from aeroservo.analysis.harmonic import (
     HarmonicSolution,
     LCOBranch,
     continue_branch,
     harmonic_balance,
+    join_branches,
 )
+from aeroservo.analysis.harmonic.multi import MultiHarmonicSolution, multi_harmonic_balance
 from aeroservo.errors import ModelError
 from aeroservo.studies.harmonic import (
     LoopHarmonicPlant,
@@ -171,6 +175,20 @@ def _solution_dict(s: HarmonicSolution, elements: Sequence, speed: float) -> dic
                                               s.output_phases, s.output_means, strict=True)}}
 
 
+def _multi_dict(m: MultiHarmonicSolution, elements: Sequence, speed: float) -> dict:
+    theta = np.linspace(0.0, 2.0 * np.pi, 4 * 256 * m.harmonics, endpoint=False)
+    els = {}
+    for j, e in enumerate(elements):
+        w = m.waveform(j, theta)
+        els[e.output] = {"first_harmonic_amplitude_deg": math.degrees(m.amplitudes[j]),
+                         "half_peak_to_peak_deg": math.degrees(0.5 * (w.max() - w.min())),
+                         "phase_deg": math.degrees(m.phases[j]),
+                         "offset_deg": math.degrees(m.offsets[j])}
+    return {"speed": speed, "harmonics": m.harmonics, "frequency_hz": m.frequency_hz,
+            "stable": m.stable, "growth_rate": m.growth_rate, "converged": m.converged,
+            "elements": els}
+
+
 @dataclass(frozen=True, eq=False)
 class AircraftLCOPrediction:
     """Harmonic-balance limit cycles of a scenario: one cycle per requested speed and,
@@ -182,6 +200,8 @@ class AircraftLCOPrediction:
     speeds, points : the requested speeds (m/s) and their cycles.
     elements : the free-play elements (signal names).
     branch : the continued branch (:class:`~aeroservo.analysis.harmonic.LCOBranch`) or None.
+    multi : with ``harmonics`` > 1, the cycles at ``speeds`` with harmonics 1..K
+        (:class:`~aeroservo.analysis.harmonic.multi.MultiHarmonicSolution`), else ().
     """
 
     model: str
@@ -191,13 +211,16 @@ class AircraftLCOPrediction:
     points: tuple[HarmonicSolution, ...]
     elements: tuple
     branch: LCOBranch | None = None
+    multi: tuple[MultiHarmonicSolution, ...] = ()
 
     def as_dict(self) -> dict:
         """JSON-ready: angles in degrees, frequencies in Hz, speeds in m/s."""
         out = {"model": self.model, "scenario": self.scenario, "aerodynamics": self.aero,
                "points": [_solution_dict(s, self.elements, v)
                           for v, s in zip(self.speeds, self.points, strict=True)],
-               "branch": None}
+               "branch": None,
+               "multi_harmonic": [_multi_dict(m, self.elements, v)
+                                  for v, m in zip(self.speeds, self.multi, strict=False)]}
         b = self.branch
         if b is not None:
             out["branch"] = {
@@ -214,12 +237,18 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
                          speeds: Sequence[float], aero: TabulatedAero | RationalAero | None
                          = None, branch: tuple[float, float] | None = None,
                          outputs: Sequence[str] = ("roll_rate",), max_points: int = 60,
-                         model: str = "", progress: Callable[[str], None] | None = None
+                         harmonics: int = 1, model: str = "",
+                         progress: Callable[[str], None] | None = None
                          ) -> AircraftLCOPrediction:
     """The scenario's limit cycle at each of ``speeds`` (m/s; each solved from
     :func:`initial_guess`) and, with ``branch = (low, high)``, the branch continued from the
-    first speed over that speed range in both directions (pseudo-arclength, folds located,
-    stability of every point).
+    first speed (brought into the range) over that speed range in both directions
+    (pseudo-arclength, folds located, stability of every point). ``harmonics`` K > 1 adds
+    the cycles at ``speeds`` with harmonics 1..K
+    (:func:`~aeroservo.analysis.harmonic.multi.multi_harmonic_balance`, from the
+    one-harmonic ones): the free play's waveform is far from a sine when the surface leaves
+    its zone briefly, and the one-harmonic frequency is then several per cent high (the UAV:
+    9 %; with K = 5 within 0.1 % of the time simulation, tests/studies/test_harmonic_uav.py).
 
     Raises
     ------
@@ -239,30 +268,32 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
     br = None
     if branch is not None:
         lo, hi = (float(x) for x in branch)
-        first = points[0]
-        parts = []
-        for direction in (1.0, -1.0):
-            say(f"continuation from {vs[0]:g} m/s {'up' if direction > 0 else 'down'}")
-            parts.append(continue_branch(
-                fam, vs[0], frequency_hz=first.frequency_hz, amplitudes=first.amplitudes,
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
+            raise ModelError(f"branch speed range {lo:g}-{hi:g} m/s: expected 0 < low < high")
+        start = min(max(vs[0], lo), hi)
+        first = points[0] if start == vs[0] else _solve(fam(start), study_at(start), start,
+                                                        points, vs, f"{model} {scenario}")
+        parts = {}
+        for direction in (-1.0, 1.0):
+            if (direction < 0 and start <= lo) or (direction > 0 and start >= hi):
+                continue
+            say(f"continuation from {start:g} m/s {'down' if direction < 0 else 'up'}")
+            parts[direction] = continue_branch(
+                fam, start, frequency_hz=first.frequency_hz, amplitudes=first.amplitudes,
                 phases=first.phases, offsets=first.offsets, bounds=(lo, hi),
-                direction=direction, max_points=max_points,
-                case=f"{model} {scenario}"))
-        up, down = parts
-        n_down = len(down.values)
-        order = list(range(n_down - 1, 0, -1))
-        values = tuple(down.values[i] for i in order) + up.values
-        sols = tuple(down.solutions[i] for i in order) + up.solutions
-        folds = tuple(f.__class__(f.parameter, f.solution, n_down - 2 - f.after)
-                      for f in down.folds) + tuple(
-            f.__class__(f.parameter, f.solution, f.after + n_down - 1) for f in up.folds)
-        br = LCOBranch(parameter=up.parameter, unit=up.unit, values=values, solutions=sols,
-                       folds=folds, elements=up.elements, homogeneous=up.homogeneous,
-                       stop=f"down: {down.stop}; up: {up.stop}")
+                direction=direction, max_points=max_points, case=f"{model} {scenario}")
+        br = (join_branches(parts[-1.0], parts[1.0]) if len(parts) == 2
+              else next(iter(parts.values())))
+    multi = []
+    if int(harmonics) > 1:
+        for v, p in zip(vs, points, strict=True):
+            say(f"harmonic balance with harmonics 1..{int(harmonics)} at {v:g} m/s")
+            multi.append(multi_harmonic_balance(fam(v), p, harmonics=int(harmonics),
+                                                case=f"{model} {scenario} at {v:g} m/s"))
     elements = fam(vs[0]).elements
     return AircraftLCOPrediction(model=model, scenario=scenario, aero=aero.name,
                                  speeds=tuple(vs), points=tuple(points),
-                                 elements=tuple(elements), branch=br)
+                                 elements=tuple(elements), branch=br, multi=tuple(multi))
 
 
 def _is_case_file(target: str | Path) -> bool:
@@ -282,10 +313,10 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
                 speeds: Sequence[float] | None = None,
                 branch: tuple[float, float] | None = None,
                 aero: TabulatedAero | RationalAero | None = None,
-                gap_deg: float | tuple[float, float] = 0.5,
+                gap_deg: float | tuple[float, float] | None = None,
                 aileron_command_deg: float = -0.5, actuator: str | None = None,
-                max_points: int = 60, progress: Callable[[str], None] | None = None
-                ) -> AircraftLCOPrediction:
+                max_points: int = 60, harmonics: int = 1,
+                progress: Callable[[str], None] | None = None) -> AircraftLCOPrediction:
     """``aeroservo lco predict MODEL|CASE`` for an aircraft: the harmonic-balance LCOs of a
     scenario at ``speeds`` and, with ``branch = (low, high)`` (m/s), the branch in speed
     (:func:`predict_aircraft_lco`).
@@ -295,7 +326,8 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
     ``scenario`` override its) or a model (a built-in aircraft name, a model file or a
     Nastran deck; then ``scenario`` (default ``open-loop-step``), ``speeds`` (default 25 m/s),
     ``gap_deg``, ``aileron_command_deg`` and ``actuator`` describe the run as for
-    :func:`~aeroservo.studies.scenarios.maneuver_study`). Plants: the Minimum-State ones of
+    :func:`~aeroservo.studies.scenarios.maneuver_study`; for a case file ``gap_deg``, when
+    given, replaces both sides' half-gaps). Plants: the Minimum-State ones of
     the time simulation (their GAFs are the tabulated ones of :class:`TabulatedAero`).
     """
     import dataclasses
@@ -308,6 +340,9 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
             spec = dataclasses.replace(spec, scenario=scenario, command_signal=None)
         if speeds is not None:
             spec = dataclasses.replace(spec, speeds=tuple(float(v) for v in speeds))
+        if gap_deg is not None:
+            gr, gl = gap_deg if isinstance(gap_deg, tuple) else (gap_deg, gap_deg)
+            spec = dataclasses.replace(spec, gap_right_deg=float(gr), gap_left_deg=float(gl))
         plants = dataclasses.replace(case_plants(spec), density=spec.density)
         study_at = case_study_factory(spec, plants)
         name = spec.model_name or str(spec.model_file)
@@ -326,9 +361,10 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
             raise ModelError(f"scenario {sc!r}: harmonic balance needs free play and a "
                              f"constant command, i.e. one of {list(PERIODIC_SCENARIOS)}")
         plants = aircraft_plants(ac, rfa="minimum_state")
-        study_at = model_study_factory(plants, gap_deg=gap_deg,
+        study_at = model_study_factory(plants, gap_deg=0.5 if gap_deg is None else gap_deg,
                                        aileron_command_deg=aileron_command_deg,
                                        actuator=actuator, design_speed=vs[0])
         name = ac.name
     return predict_aircraft_lco(sc, study_at, speeds=vs, aero=aero, branch=branch,
-                                max_points=max_points, model=name, progress=progress)
+                                max_points=max_points, harmonics=harmonics, model=name,
+                                progress=progress)
