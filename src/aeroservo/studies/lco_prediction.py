@@ -237,6 +237,7 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
                          speeds: Sequence[float], aero: TabulatedAero | RationalAero | None
                          = None, branch: tuple[float, float] | None = None,
                          outputs: Sequence[str] = ("roll_rate",), max_points: int = 60,
+                         step: float = 0.05, max_step: float = 0.2,
                          harmonics: int = 1, model: str = "",
                          progress: Callable[[str], None] | None = None
                          ) -> AircraftLCOPrediction:
@@ -249,6 +250,9 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
     one-harmonic ones): the free play's waveform is far from a sine when the surface leaves
     its zone briefly, and the one-harmonic frequency is then several per cent high (the UAV:
     9 %; with K = 5 within 0.1 % of the time simulation, tests/studies/test_harmonic_uav.py).
+    ``step``, ``max_step``: the continuation's initial and largest arclength steps (scaled
+    variables, :func:`~aeroservo.analysis.harmonic.continue_branch`); each step builds the
+    scenario at up to three speeds (about a second each on the UAV).
 
     Raises
     ------
@@ -281,7 +285,8 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
             parts[direction] = continue_branch(
                 fam, start, frequency_hz=first.frequency_hz, amplitudes=first.amplitudes,
                 phases=first.phases, offsets=first.offsets, bounds=(lo, hi),
-                direction=direction, max_points=max_points, case=f"{model} {scenario}")
+                direction=direction, max_points=max_points, step=step, max_step=max_step,
+                case=f"{model} {scenario}")
         br = (join_branches(parts[-1.0], parts[1.0]) if len(parts) == 2
               else next(iter(parts.values())))
     multi = []
