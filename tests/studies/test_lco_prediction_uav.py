@@ -120,3 +120,49 @@ def test_cli_lco_predict_case_file(tmp_path, capsys):
     assert min(speeds) <= 24.0 and max(speeds) >= 26.0 and 25.0 in speeds
     assert all(p["stable"] for p in b["points"])
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.slow
+def test_stability_confirmed_by_simulation_from_the_cycles(study_at):
+    """At 9 m/s, between the fold of the branch (about 8.1 m/s) and the onset of the
+    actuator-free flutter (about 11 m/s), the open-loop step has two cycles: a stable one
+    (growth rate < 0) and an unstable one (> 0). Time simulations of the scenario's system
+    (the rational aerodynamics) started on them: from the stable one the LCO persists, from
+    the unstable one the motion decays (the trivial state is stable here: from rest the
+    scenario decays too)."""
+    import math
+
+    from aeroservo.nonlinear import simulate
+    from aeroservo.studies.harmonic import RationalAero, cycle_state, scenario_harmonic_plant
+    from aeroservo.studies.scenarios import _times, scenario_setup
+
+    st = study_at(9.0)
+    hp = scenario_harmonic_plant("open-loop-step", st, aero=RationalAero())
+    guess = initial_guess(hp, 3.9)
+    stable = harmonic_balance(hp, **{**guess, "amplitudes": np.radians([0.66, 0.017]).tolist()})
+    # the unstable cycle lies near the lower edge of the zone (guess from the branch's shape)
+    unstable = harmonic_balance(hp, frequency_hz=3.9, amplitudes=np.radians([0.36, 0.0085]),
+                                phases=[0.0, 2.5], offsets=np.radians([-1.235, 0.497]))
+    assert stable.stable and not unstable.stable
+    assert unstable.amplitudes[0] < 0.6 * stable.amplitudes[0]
+    setup = scenario_setup("open-loop-step", st)
+    out = setup.elements[0].output
+
+    def final_amplitude(x0):
+        r = simulate(setup.system, _times(20.0), x0, elements=setup.elements,
+                     inputs=setup.inputs, outputs=[out])
+        y = r[out][r.t > 15.0]
+        return 0.5 * (y.max() - y.min())
+
+    for sol in (stable, unstable):
+        x0 = cycle_state(hp, sol)
+        s0 = x0 @ setup.system.C[setup.system.output_index(out)]
+        assert s0 == pytest.approx(sol.offsets[0] + sol.amplitudes[0] * math.cos(
+            sol.phases[0]), rel=1e-6)
+    a_stable = final_amplitude(cycle_state(hp, stable))
+    a_unstable = final_amplitude(cycle_state(hp, unstable))
+    assert 0.9 * stable.amplitudes[0] < a_stable < 1.3 * stable.amplitudes[0]
+    assert a_unstable < 0.01 * unstable.amplitudes[0]
+    assert final_amplitude(None) < 0.1 * unstable.amplitudes[0]  # decaying (about 6 %)
+    with pytest.raises(ModelError, match="rational approximation"):
+        cycle_state(scenario_harmonic_plant("open-loop-step", st), stable)

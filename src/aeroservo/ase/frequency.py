@@ -53,7 +53,7 @@ import scipy.linalg
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ModelError
 
-__all__ = ["FrequencyModel", "state_space_response", "steady_gain"]
+__all__ = ["FrequencyModel", "state_space_response", "steady_gain", "steady_state"]
 
 #: omega -> (G(omega), dG/domega), complex (n_outputs, n_inputs) each
 Evaluator = Callable[[float], tuple[np.ndarray, np.ndarray]]
@@ -215,6 +215,33 @@ def state_space_response(system: StateSpaceModel) -> FrequencyModel:
                           dict(system.info))
 
 
+def _schur_steady(system: StateSpaceModel, a: np.ndarray, b: np.ndarray, neutral: float
+                  ) -> tuple[np.ndarray, int, np.ndarray, np.ndarray]:
+    """(Z, n1, z2, rate): Schur basis with the n1 neutral roots first, the settled fast
+    coordinates and the neutral rates per column of b (see :func:`steady_gain`)."""
+    lim = float(neutral)
+    t, z, n1 = scipy.linalg.schur(a, output="real",
+                                  sort=lambda re, im: math.hypot(re, im) <= lim)
+    bz = z.T @ b
+    try:
+        z2 = -np.linalg.solve(t[n1:, n1:], bz[n1:])
+    except np.linalg.LinAlgError:
+        raise ModelError(f"{system.name}: singular fast dynamics (no steady state)") from None
+    return z, n1, z2, t[:n1, n1:] @ z2 + bz[:n1]
+
+
+def steady_state(system: StateSpaceModel, inputs: Mapping[str, float], *,
+                 neutral: float = 1e-3) -> np.ndarray:
+    """The state of the steady motion under constant ``inputs`` (name -> value) at t = 0,
+    the neutral coordinates (rigid positions) at 0 (:func:`steady_gain`): :math:`Z_2 z_2`."""
+    names = list(inputs)
+    b = np.asarray(system.B, float)[:, [system.input_index(u) for u in names]]
+    if system.n_states == 0:
+        return np.zeros(0)
+    z, n1, z2, _ = _schur_steady(system, np.asarray(system.A, float), b, neutral)
+    return z[:, n1:] @ z2 @ np.array([float(inputs[u]) for u in names])
+
+
 def steady_gain(system: StateSpaceModel, *, inputs: Sequence[str], outputs: Sequence[str],
                 neutral: float = 1e-3) -> np.ndarray:
     """The steady outputs per unit constant input, rigid-body rates allowed (module notes).
@@ -255,15 +282,7 @@ def steady_gain(system: StateSpaceModel, *, inputs: Sequence[str], outputs: Sequ
     n = a.shape[0]
     if n == 0:
         return d.copy()
-    lim = float(neutral)
-    t, z, n1 = scipy.linalg.schur(a, output="real",
-                                  sort=lambda re, im: math.hypot(re, im) <= lim)
-    bz = z.T @ b
-    try:
-        z2 = -np.linalg.solve(t[n1:, n1:], bz[n1:])
-    except np.linalg.LinAlgError:
-        raise ModelError(f"{system.name}: singular fast dynamics (no steady state)") from None
-    rate = t[:n1, n1:] @ z2 + bz[:n1]
+    z, n1, z2, rate = _schur_steady(system, a, b, neutral)
     y = c @ z[:, n1:] @ z2 + d
     growth = c @ z[:, :n1] @ rate
     # per output: relative to its largest steady value or state contribution over the inputs

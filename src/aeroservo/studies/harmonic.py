@@ -51,13 +51,18 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from aeroservo.ase.frequency import FrequencyModel, state_space_response, steady_gain
+from aeroservo.ase.frequency import (
+    FrequencyModel,
+    state_space_response,
+    steady_gain,
+    steady_state,
+)
 from aeroservo.ase.gaf_plant import GafInterpolation
 from aeroservo.ase.statespace import StateSpaceModel
 from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.nonlinear.elements import Element, FreePlay, PiecewiseLinear
 
-__all__ = ["LoopHarmonicPlant", "RationalAero", "TabulatedAero", "connected",
+__all__ = ["LoopHarmonicPlant", "RationalAero", "TabulatedAero", "connected", "cycle_state",
            "loop_harmonic_plant", "scenario_harmonic_plant"]
 
 _Y, _U = "y__", "u__"
@@ -117,6 +122,7 @@ class LoopHarmonicPlant:
     mean_gain: np.ndarray
     constants: Mapping[str, float]
     info: dict = field(default_factory=dict)
+    steady_loop: StateSpaceModel | None = None  #: the loop around the steady plant
 
     def __post_init__(self) -> None:
         r = self.rest
@@ -299,7 +305,35 @@ def loop_harmonic_plant(build_loop: Callable[[StateSpaceModel], StateSpaceModel]
                        outputs=[steady.outputs[j] for j in used])
     return LoopHarmonicPlant(elements=elements, outputs=tuple(outputs), rest=rest, plant=plant,
                              mean_gain=sig[:, used] @ gain, constants=constants,
-                             info={**(info or {}), "connected": gains})
+                             info={**(info or {}), "connected": gains}, steady_loop=steady)
+
+
+def cycle_state(plant: LoopHarmonicPlant, solution) -> np.ndarray:
+    """The loop's state at t = 0 on a one-harmonic cycle of ``plant`` (a
+    :class:`~aeroservo.analysis.harmonic.HarmonicSolution`), to start a time simulation of
+    the scenario's system (same states) on it: :math:`x = X_0 + \\mathrm{Re}\\,X_1` with
+    :math:`X_1 = (i\\omega I - A)^{-1} B\\,\\tilde U_1` (the elements' describing-function
+    forces :math:`\\tilde U_1 = N(a, b) S_1`) and :math:`X_0` the steady state under the
+    constant inputs and the mean forces :math:`F_0(a, b)`, in the loop whose dynamics the
+    plant's steady model is: the rational approximation's (:class:`RationalAero`) only."""
+    from aeroservo.nonlinear.describing import describing_function
+
+    loop = plant.steady_loop
+    if loop is None or plant.info.get("aero") != RationalAero.name:
+        raise ModelError("cycle_state: needs a plant on the rational approximation "
+                         "(RationalAero): the tabulated GAFs have no state-space loop")
+    els = plant.elements
+    dfs = [describing_function(e, a, b) for e, a, b in zip(els, solution.amplitudes,
+                                                          solution.offsets, strict=True)]
+    s1 = np.asarray(solution.amplitudes) * np.exp(1j * np.asarray(solution.phases))
+    u1 = np.array([float(d.gain) for d in dfs]) * s1
+    ii = [loop.input_index(e.input) for e in els]
+    x1 = np.linalg.solve(1j * solution.omega * np.eye(loop.n_states) - loop.A,
+                         loop.B[:, ii] @ u1)
+    const = {**plant.constants}
+    for e, d in zip(els, dfs, strict=True):
+        const[e.input] = const.get(e.input, 0.0) + float(d.mean)
+    return steady_state(loop, const) + x1.real
 
 
 @dataclass(frozen=True)
