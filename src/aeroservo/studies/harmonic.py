@@ -269,7 +269,7 @@ def loop_harmonic_plant(build_loop: Callable[[StateSpaceModel], StateSpaceModel]
     outputs : other loop outputs to recover.
     connect : close each element's outer slope K as a linear spring in the loop and leave
         the elements the rest, :math:`\\tilde f(s) = f(s) - K s` (:func:`connected`; for a
-        free play a saturation-like law, zero outside the gap). The harmonic balance is the
+        free play a saturation-like law, constant outside the gap). The harmonic balance is the
         same; the loop then has a static gain where a controller's integrator acts through
         the element only (a PI loop on a free actuator has none: its integrator winds up at
         zero element force). False: the elements as given, the loop without them.
