@@ -106,19 +106,23 @@ def test_case_file_gives_the_models_cycle(study_at):
 
 @pytest.mark.slow
 def test_cli_lco_predict_case_file(tmp_path, capsys):
-    """``aeroservo lco predict CASE --json`` and ``--plot``: the scenario's branch over the
-    speed range, continued from the case's speed."""
+    """``aeroservo lco predict CASE --harmonics 5 --json --plot``: the scenario's branch over
+    the speed range, continued from the case's speed, every point also with five
+    harmonics."""
     from aeroservo.cli import main
 
     png = tmp_path / "uav.png"
     assert main(["lco", "predict", str(CASE), "--speed-min", "24", "--speed-max", "26",
-                 "--json", "--plot", str(png)]) == 0
+                 "--harmonics", "5", "--json", "--plot", str(png)]) == 0
     doc = json.loads(capsys.readouterr().out)
     (b,) = doc["branches"]
     assert b["name"] == "open-loop-step" and doc["scenario"] == "open-loop-step"
     speeds = [p["speed"] for p in b["points"]]
     assert min(speeds) <= 24.0 and max(speeds) >= 26.0 and 25.0 in speeds
     assert all(p["stable"] for p in b["points"])
+    for p in b["points"]:  # five harmonics: about 9 % lower in frequency (the waveform)
+        assert 0.85 < p["harmonics"]["frequency_hz"] / p["frequency_hz"] < 0.95
+        assert p["harmonics"]["stable"]
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 

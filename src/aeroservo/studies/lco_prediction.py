@@ -202,6 +202,8 @@ class AircraftLCOPrediction:
     branch : the continued branch (:class:`~aeroservo.analysis.harmonic.LCOBranch`) or None.
     multi : with ``harmonics`` > 1, the cycles at ``speeds`` with harmonics 1..K
         (:class:`~aeroservo.analysis.harmonic.multi.MultiHarmonicSolution`), else ().
+    branch_multi : with ``branch_harmonics`` > 1, the same at every branch point (or the
+        message of its failure), else ().
     """
 
     model: str
@@ -212,6 +214,7 @@ class AircraftLCOPrediction:
     elements: tuple
     branch: LCOBranch | None = None
     multi: tuple[MultiHarmonicSolution, ...] = ()
+    branch_multi: tuple = ()  #: per branch point: MultiHarmonicSolution or the error (str)
 
     def as_dict(self) -> dict:
         """JSON-ready: angles in degrees, frequencies in Hz, speeds in m/s."""
@@ -238,7 +241,7 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
                          = None, branch: tuple[float, float] | None = None,
                          outputs: Sequence[str] = ("roll_rate",), max_points: int = 60,
                          step: float = 0.05, max_step: float = 0.2,
-                         harmonics: int = 1, model: str = "",
+                         harmonics: int = 1, branch_harmonics: int = 1, model: str = "",
                          progress: Callable[[str], None] | None = None
                          ) -> AircraftLCOPrediction:
     """The scenario's limit cycle at each of ``speeds`` (m/s; each solved from
@@ -250,6 +253,7 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
     one-harmonic ones): the free play's waveform is far from a sine when the surface leaves
     its zone briefly, and the one-harmonic frequency is then several per cent high (the UAV:
     9 %; with K = 5 within 0.1 % of the time simulation, tests/studies/test_harmonic_uav.py).
+    ``branch_harmonics`` K > 1 does the same at every point of the branch.
     ``step``, ``max_step``: the continuation's initial and largest arclength steps (scaled
     variables, :func:`~aeroservo.analysis.harmonic.continue_branch`); each step builds the
     scenario at up to three speeds (about a second each on the UAV).
@@ -295,10 +299,20 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
             say(f"harmonic balance with harmonics 1..{int(harmonics)} at {v:g} m/s")
             multi.append(multi_harmonic_balance(fam(v), p, harmonics=int(harmonics),
                                                 case=f"{model} {scenario} at {v:g} m/s"))
+    branch_multi: list = []
+    if br is not None and int(branch_harmonics) > 1:
+        for v, p in zip(br.values, br.solutions, strict=True):
+            try:
+                branch_multi.append(multi_harmonic_balance(
+                    fam(v), p, harmonics=int(branch_harmonics),
+                    case=f"{model} {scenario} at {v:.4g} m/s"))
+            except ModelError as exc:
+                branch_multi.append(str(exc))
     elements = fam(vs[0]).elements
     return AircraftLCOPrediction(model=model, scenario=scenario, aero=aero.name,
                                  speeds=tuple(vs), points=tuple(points),
-                                 elements=tuple(elements), branch=br, multi=tuple(multi))
+                                 elements=tuple(elements), branch=br, multi=tuple(multi),
+                                 branch_multi=tuple(branch_multi))
 
 
 def _is_case_file(target: str | Path) -> bool:
@@ -320,7 +334,7 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
                 aero: TabulatedAero | RationalAero | None = None,
                 gap_deg: float | tuple[float, float] | None = None,
                 aileron_command_deg: float = -0.5, actuator: str | None = None,
-                max_points: int = 60, harmonics: int = 1,
+                max_points: int = 60, harmonics: int = 1, branch_harmonics: int = 1,
                 progress: Callable[[str], None] | None = None) -> AircraftLCOPrediction:
     """``aeroservo lco predict MODEL|CASE`` for an aircraft: the harmonic-balance LCOs of a
     scenario at ``speeds`` and, with ``branch = (low, high)`` (m/s), the branch in speed
@@ -371,5 +385,6 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
                                        actuator=actuator, design_speed=vs[0])
         name = ac.name
     return predict_aircraft_lco(sc, study_at, speeds=vs, aero=aero, branch=branch,
-                                max_points=max_points, harmonics=harmonics, model=name,
+                                max_points=max_points, harmonics=harmonics,
+                                branch_harmonics=branch_harmonics, model=name,
                                 progress=progress)
