@@ -80,8 +80,8 @@ def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]
     pred = predict_lco(request.model, branch=(request.speed_min, request.speed_max),
                        gap_deg=gap_deg, branch_harmonics=request.harmonics)
     br = pred.branch
-    note = (f"{pred.scenario}, {pred.aero}, continued from {pred.speeds[0]:.4g} m/s "
-            f"({br.stop})")
+    start = min(max(pred.speeds[0], request.speed_min), request.speed_max)
+    note = f"{pred.scenario}, {pred.aero}, continued from {start:.4g} m/s ({br.stop})"
     bp = pred.elements[0].breakpoints
     return [NamedBranch(pred.scenario, br, note, pred.branch_multi)], {
         "u_f": None, "gap_deg": math.degrees(0.5 * (bp[-1] - bp[0])),
