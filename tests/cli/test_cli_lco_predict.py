@@ -71,7 +71,6 @@ def test_table_and_plot(tmp_path, capsys):
     (["conner1997", "--speed-min", "nan"], "--speed-min"),
     (["conner1997", "--speed-max", "inf"], "--speed-max"),
     (["conner1997", "--gap-deg", "-1"], "--gap-deg"),
-    (["uav"], "not yet available"),
     (["uav", "--ratio"], "--ratio"),
 ])
 def test_bad_input_one_line_exit_2(args, match, tmp_path, capsys):

@@ -3,8 +3,8 @@
 A model name selects a *branch builder* (:data:`BUILDERS`, :func:`register_builder`): a
 function ``(request) -> list[NamedBranch]`` that computes the branches of that model over
 the requested speed range. ``conner1997`` (the typical section) is built in; other models
-(aircraft and case files) go to :func:`aircraft_branches`, which a harmonic-balance plant of
-the aircraft replaces (issue 15).
+(aircraft and case files) go to :func:`aircraft_branches` (the aircraft's harmonic-balance
+plant, :mod:`aeroservo.studies.lco_prediction`).
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def register_builder(name: str, builder: Builder) -> None:
 
 
 def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
-    """Aircraft models and case files (issue 15): the scenario's LCO branch over the speed
+    """Aircraft models and case files: the scenario's LCO branch over the speed
     range by :func:`aeroservo.studies.lco_prediction.predict_lco` (a case file's model,
     free play, trim, controller and scenario; a model: the open-loop step of the paper's
     Fig. 4 with 0.5 deg half-gaps), continued from the case's first speed (a model: 25 m/s)
@@ -194,8 +194,8 @@ def _branch_doc(nb: NamedBranch, u_f: float | None) -> dict:
 
 @lco_app.command()
 def predict(
-    model: Annotated[str, typer.Argument(help="'conner1997' (typical section); aircraft "
-                                              "models and case files later")],
+    model: Annotated[str, typer.Argument(help="'conner1997' (typical section), an "
+                                              "aircraft model or a case file")],
     speed_min: Annotated[float, typer.Option(
         "--speed-min", help="lowest airspeed, m/s (or U/U_F with --ratio)")] = 3.0,
     speed_max: Annotated[float, typer.Option(
