@@ -91,8 +91,8 @@ from aeroservo._checks import (
 from aeroservo.errors import ModelError
 from aeroservo.io.toml import Reader, TomlSource
 
-__all__ = ["CaseSpec", "available_signals", "check_speed", "lowest_speed", "read_case",
-           "signal_table", "signal_unit"]
+__all__ = ["CaseSpec", "available_signals", "case_from_source", "check_speed", "lowest_speed",
+           "read_case", "signal_table", "signal_unit"]
 
 SCENARIOS = ("open-loop-step", "roll-step-linear", "roll-step-freeplay", "roll-maneuver")
 COMMAND_SIGNALS = ("p_cmd", "delta_cmd_anti")
@@ -239,11 +239,17 @@ class CaseSpec:
 
 def read_case(path: str | Path) -> CaseSpec:
     """Read and validate a case file (module notes); errors name the key and line."""
-    src = TomlSource.read(path, "case file")
+    return case_from_source(TomlSource.read(path, "case file"))
+
+
+def case_from_source(src: TomlSource, *, extra_tables: tuple[str, ...] = ()) -> CaseSpec:
+    """Validate a parsed case file (:func:`read_case`). ``extra_tables`` are further
+    top-level tables that a study reads itself (e.g. ``map``, :mod:`aeroservo.studies.lco_map`)
+    and this function leaves alone."""
     r = Reader(src)
     top = r.table((), None)
     r.keys((), top, ("model", "flight", "freeplay", "trim", "controller", "simulation",
-                     "outputs"), required=("model", "flight", "simulation"))
+                     "outputs", *extra_tables), required=("model", "flight", "simulation"))
 
     def tab(name: str) -> dict:
         return r.table((name,), top.get(name, {})) if name in top else {}

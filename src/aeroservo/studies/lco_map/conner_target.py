@@ -1,0 +1,147 @@
+"""The Conner section (:mod:`aeroservo.models.conner`) as the target of an LCO map: its axes
+(airspeed or speed ratio U/U_F, free-play half-gap, initial disturbance, air density) and the
+free-play simulation of one point (:meth:`~aeroservo.models.conner.ConnerSection.simulate`'s
+set-up: the disconnected plant closed by the flap free play, released from
+alpha(0) = disturbance x gap)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeroservo._checks import MAX_ANGLE_DEG, MAX_DENSITY, MAX_SPEED
+from aeroservo.errors import ModelError
+from aeroservo.models.conner import DISTURBANCE, DURATION, TIME_STEP, ConnerParameters
+from aeroservo.studies.lco_map.axes import AxisRule
+from aeroservo.studies.lco_map.simulation_engine import SimulationSetup
+
+__all__ = ["CONNER_AXES", "CONNER_SIGNALS", "ConnerTarget"]
+
+#: the axes a Conner map may sweep (and the inputs ``[map.fixed]`` may set)
+CONNER_AXES: dict[str, AxisRule] = {r.name: r for r in (
+    AxisRule("speed_mps", "m/s", maximum=MAX_SPEED, positive=True, description="airspeed"),
+    AxisRule("speed_ratio", "-", maximum=MAX_SPEED, positive=True,
+             description="airspeed over the reference flutter speed U/U_F"),
+    AxisRule("gap_deg", "deg", maximum=MAX_ANGLE_DEG, positive=True,
+             description="free-play half-gap of the flap"),
+    AxisRule("disturbance", "-", minimum=-1e6, maximum=1e6, nonzero=True,
+             description="initial pitch over the half-gap, alpha(0)/delta"),
+    AxisRule("density_kgpm3", "kg/m^3", maximum=MAX_DENSITY, positive=True,
+             description="air density"),
+)}
+#: the section's outputs and their units
+CONNER_SIGNALS = {"h": "m", "alpha": "rad", "beta": "rad", "h_dot": "m/s",
+                  "alpha_dot": "rad/s", "beta_dot": "rad/s", "delta_flap": "rad"}
+
+#: sections by parameters, one build (RFA fit) per process
+_SECTIONS: dict[ConnerParameters, object] = {}
+
+
+def _section(params: ConnerParameters):
+    if params not in _SECTIONS:
+        from aeroservo.models.conner import build_conner
+
+        _SECTIONS[params] = build_conner(params)
+    return _SECTIONS[params]
+
+
+@dataclass(frozen=True)
+class ConnerTarget:
+    """Conner's section at the inputs of one map.
+
+    Attributes
+    ----------
+    parameters : the section's physical parameters.
+    reference_speed : U_F of the ``speed_ratio`` axis, m/s.
+    fixed : the inputs that are not swept (names of :data:`CONNER_AXES`); the speed (either
+        one) must be given here or be an axis; ``gap_deg`` defaults to the model's half-gap,
+        ``disturbance`` to :data:`~aeroservo.models.conner.DISTURBANCE`, ``density_kgpm3``
+        to the model's.
+    """
+
+    parameters: ConnerParameters
+    reference_speed: float
+    fixed: tuple[tuple[str, float], ...] = ()
+
+    model = "conner1997"
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.reference_speed) and self.reference_speed > 0.0):
+            raise ModelError(f"reference_speed: expected a positive speed (m/s), got "
+                             f"{self.reference_speed!r}")
+        for name, value in self.fixed:
+            rule = CONNER_AXES.get(name)
+            if rule is None:
+                raise ModelError(f"unknown input {name!r} of model conner1997 (known: "
+                                 f"{list(CONNER_AXES)})")
+            why = rule.check(value)
+            if why is not None:
+                raise ModelError(f"{name}: {why}")
+
+    # -- what the map machinery asks -------------------------------------------------------
+    @property
+    def axis_rules(self) -> Mapping[str, AxisRule]:
+        return CONNER_AXES
+
+    @property
+    def signal_units(self) -> Mapping[str, str]:
+        return CONNER_SIGNALS
+
+    @property
+    def default_signals(self) -> tuple[str, ...]:
+        return ("beta", "alpha", "h")
+
+    def content(self) -> object:
+        """What determines a case besides the point (hashed into each case's key)."""
+        return (self.model, self.parameters, self.reference_speed, self.fixed)
+
+    def check_axes(self, names: tuple[str, ...]) -> None:
+        """ModelError when the swept ``names`` and the fixed inputs do not determine every
+        case (no speed) or give one input twice."""
+        fixed = dict(self.fixed)
+        both = sorted(set(names) & set(fixed))
+        if both:
+            raise ModelError(f"{both[0]!r} is both an axis and a fixed input")
+        speeds = [n for n in (*names, *fixed) if n in ("speed_mps", "speed_ratio")]
+        if len(speeds) != 1:
+            raise ModelError("give exactly one airspeed, speed_mps or speed_ratio, as an axis "
+                             f"or a fixed input (got {speeds or 'none'})")
+
+    def inputs(self, point: Mapping[str, float]) -> dict[str, float]:
+        """Every input of the case at ``point``: speed (m/s), gap (rad), disturbance,
+        density (kg/m^3)."""
+        p = {**dict(self.fixed), **point}
+        speed = p["speed_mps"] if "speed_mps" in p else p["speed_ratio"] * self.reference_speed
+        return {"speed": float(speed),
+                "gap": math.radians(p["gap_deg"]) if "gap_deg" in p else self.parameters.delta,
+                "disturbance": float(p.get("disturbance", DISTURBANCE)),
+                "density": float(p.get("density_kgpm3", self.parameters.rho))}
+
+    def simulation(self, point: Mapping[str, float], *, duration: float | None,
+                   time_step: float | None) -> SimulationSetup:
+        """The free-play simulation at ``point``: the disconnected plant at the point's speed
+        and density, the flap free play of its gap, released at rest from
+        alpha(0) = disturbance x gap; ``duration`` (default
+        :data:`~aeroservo.models.conner.DURATION`) in steps of ``time_step`` (default
+        :data:`~aeroservo.models.conner.TIME_STEP`)."""
+        x = self.inputs(point)
+        section = _section(self.parameters)
+        if x["density"] != self.parameters.rho:
+            section = dataclasses.replace(
+                section, params=dataclasses.replace(self.parameters, rho=x["density"]))
+        dur = DURATION if duration is None else duration
+        step = TIME_STEP if time_step is None else time_step
+        if step > dur / 10.0:
+            raise ModelError(f"time_step_s: {step:g} s is too coarse for a duration of "
+                             f"{dur:g} s (need at most duration / 10)")
+        n = round(dur / step)
+        t = np.linspace(0.0, n * step, n + 1)
+        plant = section.plant(x["speed"], "disconnected")
+        x0 = section.initial_state(plant, alpha=x["disturbance"] * x["gap"])
+        return SimulationSetup(system=plant, t=t, x0=x0,
+                               elements=[section.freeplay(x["gap"])])
+

@@ -1,0 +1,185 @@
+"""Running a map (:func:`run_map`): the cases of the grid, those already in the store skipped
+(``resume``), the others computed in chunks on an executor (:class:`~aeroservo.studies.
+lco_map.pool.ProcessPool` by default, or :class:`~aeroservo.studies.lco_map.dask_cluster.
+DaskCluster`); each finished case stored under its key, each finished chunk written into the
+zarr store; at the end the whole map in netCDF (:mod:`~aeroservo.studies.lco_map.dataset`).
+
+Output directory ``out``::
+
+    out/cases/<key>.npz   one record per finished case (the resume store)
+    out/map.zarr          the map while it runs (pending cases NaN / -1)
+    out/map.nc            the finished map (netCDF3), written once every case is done
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from aeroservo.errors import ModelError
+from aeroservo.studies.lco_map.dataset import ZarrMap, map_dataset, write_netcdf
+from aeroservo.studies.lco_map.grid import Chunk, cases, chunks
+from aeroservo.studies.lco_map.pool import ProcessPool
+from aeroservo.studies.lco_map.spec import MapSpec
+from aeroservo.studies.lco_map.store import CaseStore
+from aeroservo.studies.lco_map.tasks import MapJob, run_chunk
+
+__all__ = ["LCOMap", "MapProgress", "chunk_size", "run_map"]
+
+log = logging.getLogger(__name__)
+
+#: most cases per chunk (task); fewer on small maps, so that every worker gets several
+MAX_CHUNK = 64
+#: chunks per worker aimed at (load balance against the per-task overhead)
+CHUNKS_PER_WORKER = 16
+
+
+@dataclass(frozen=True)
+class MapProgress:
+    """Where a running map is: cases done (reused included) of the total, and how many of
+    them came from the store."""
+
+    done: int
+    total: int
+    reused: int
+    pid: int | None = None  #: the process that computed the last chunk (None: reused)
+
+
+@dataclass(frozen=True, eq=False)
+class LCOMap:
+    """A finished map.
+
+    Attributes
+    ----------
+    spec : the map's specification.
+    dataset : the map (xarray.Dataset; dims = the axes).
+    directory : the output directory; ``zarr``, ``netcdf`` and ``store`` its parts.
+    computed, reused : cases computed by this run and taken from the store.
+    seconds : wall time of the run.
+    executor : what ran it (engine name, workers).
+    """
+
+    spec: MapSpec
+    dataset: Any
+    directory: Path
+    zarr: Path
+    netcdf: Path
+    store: Path
+    computed: int
+    reused: int
+    seconds: float
+    executor: dict
+
+    def plot(self, path: str | Path | None = None, **kw: Any):
+        """Heat maps of amplitude and frequency with the LCO boundary
+        (:func:`aeroservo.plots.lco_map.plot_lco_map`)."""
+        from aeroservo.plots.lco_map import plot_lco_map
+
+        return plot_lco_map(self, path, **kw)
+
+    def summary(self) -> dict:
+        ds = self.dataset
+        n_lco = int((ds["lco"].values == 1).sum()) if "lco" in ds else None
+        return {"case_file": str(self.spec.path), "model": str(self.spec.target.model),
+                "axes": {a.name: {"unit": a.rule.unit, "values": list(a.values)}
+                         for a in self.spec.axes},
+                "signals": list(self.spec.signals), "cases": self.spec.n_cases,
+                "computed": self.computed, "reused": self.reused, "lco_cases": n_lco,
+                "seconds": self.seconds, "executor": self.executor,
+                "files": {"netcdf": str(self.netcdf), "zarr": str(self.zarr),
+                          "store": str(self.store)}}
+
+
+def chunk_size(n_cases: int, row: int, workers: int) -> int:
+    """Cases per chunk: about ``n_cases / (CHUNKS_PER_WORKER workers)``, at most
+    :data:`MAX_CHUNK`, and a row (the last axis, ``row`` cases) cut into equal pieces."""
+    target = max(1, min(MAX_CHUNK, n_cases // (CHUNKS_PER_WORKER * max(workers, 1))))
+    pieces = math.ceil(row / target)
+    return math.ceil(row / pieces)
+
+
+def run_map(spec: MapSpec, out_dir: str | Path, *, executor: Any = None,
+            resume: bool = False, progress: Callable[[MapProgress], None] | None = None,
+            chunk: int | None = None) -> LCOMap:
+    """Run the map ``spec`` into ``out_dir`` (module notes).
+
+    Parameters
+    ----------
+    spec : the map (:func:`~aeroservo.studies.lco_map.spec.read_map`).
+    out_dir : output directory (created; its store, zarr and netCDF replaced).
+    executor : :class:`~aeroservo.studies.lco_map.pool.ProcessPool` (default, one worker) or
+        :class:`~aeroservo.studies.lco_map.dask_cluster.DaskCluster`. It is connected before
+        anything is written: a scheduler that does not answer writes nothing.
+    resume : take the cases already in the store (same key: same inputs and code) instead of
+        computing them again.
+    progress : called in this process after each chunk (and once for the reused cases).
+    chunk : cases per chunk (default :func:`chunk_size`).
+
+    Returns
+    -------
+    LCOMap
+        The dataset (bit-identical whatever the executor, its workers, the chunking and the
+        interruptions: each case is a pure function of its inputs) and the files.
+    """
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ModelError(f"--out {out}: exists and is not a directory")
+    executor = ProcessPool() if executor is None else executor
+    all_cases = cases(spec)
+    quantities = spec.quantities()
+    total = len(all_cases)
+    say = progress or (lambda _p: None)
+    with executor.session() as session:
+        size = chunk or chunk_size(total, spec.shape[-1], session.workers)
+        parts = chunks(all_cases, size)
+        out.mkdir(parents=True, exist_ok=True)
+        store = CaseStore(out / "cases")
+        zmap = ZarrMap(out / "map.zarr", spec, quantities, size)
+        zmap.create()
+        records: dict[str, dict] = {}
+        reused = 0
+        todo: list[Chunk] = []
+        for part in parts:
+            if resume:
+                for c in part.cases:
+                    rec = store.load(c.key, quantities)
+                    if rec is not None:
+                        records[c.key] = rec
+                        reused += 1
+            if all(c.key in records for c in part.cases):
+                zmap.write(part, [records[c.key] for c in part.cases])
+            else:
+                todo.append(part)
+        done = reused
+        if reused:
+            say(MapProgress(done, total, reused))
+        # each task: the cases of a chunk not in the store
+        missing = [[c for c in part.cases if c.key not in records] for part in todo]
+        fn = functools.partial(run_chunk, MapJob.of(spec))
+
+        def finished(i: int, result: tuple[int, list[dict]]) -> None:
+            nonlocal done
+            pid, recs = result
+            for c, rec in zip(missing[i], recs, strict=True):
+                store.save(c.key, rec, quantities)
+                records[c.key] = rec
+            zmap.write(todo[i], [records[c.key] for c in todo[i].cases])
+            done += len(recs)
+            say(MapProgress(done, total, reused, pid))
+
+        session.run(fn, [tuple(c.point for c in m) for m in missing], finished)
+        workers = session.workers
+    ds = map_dataset(spec, quantities, {c.index: records[c.key] for c in all_cases})
+    nc = out / "map.nc"
+    write_netcdf(ds, nc)
+    info = {**executor.describe(), "workers": workers, "chunk": size}
+    return LCOMap(spec=spec, dataset=ds, directory=out, zarr=out / "map.zarr", netcdf=nc,
+                  store=out / "cases", computed=total - reused, reused=reused,
+                  seconds=time.perf_counter() - t0, executor=info)
