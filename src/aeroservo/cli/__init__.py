@@ -9,7 +9,8 @@ interrupt handling) and one per command group, each registering its commands on 
 :mod:`~aeroservo.cli.flutter`, :mod:`~aeroservo.cli.simulate`, :mod:`~aeroservo.cli.trim`,
 :mod:`~aeroservo.cli.cases` (``run``), :mod:`~aeroservo.cli.model` (``models``, ``model
 write|check|list``), :mod:`~aeroservo.cli.demo`, :mod:`~aeroservo.cli.validate` and
-:mod:`~aeroservo.cli.export` (a plant to MATLAB). Every
+:mod:`~aeroservo.cli.export` (a plant to MATLAB), :mod:`~aeroservo.cli.lco` (the ``lco``
+group) with :mod:`~aeroservo.cli.lco_map` (``lco map``). Every
 command that works on an aircraft takes MODEL as a built-in name or a model-file path.
 """
 
@@ -27,6 +28,7 @@ try:
     from aeroservo.cli import model  # noqa: F401
     from aeroservo.cli import export  # noqa: F401
     from aeroservo.cli import lco  # noqa: F401
+    from aeroservo.cli import lco_map  # noqa: F401
     # isort: on
     from aeroservo.cli.app import EXIT_INPUT_ERROR, app, main, run
     from aeroservo.cli.app import _interrupt_hook as _interrupt_hook
