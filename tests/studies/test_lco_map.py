@@ -190,10 +190,14 @@ def test_dask_local_cluster_identical_to_pool(conner_map, tmp_path):
     _same(m.dataset, ref.dataset)
 
 
-def test_killed_worker_rerun_identical(conner_map, tmp_path, caplog):
-    """SIGKILL of a pool worker (by its pid) after the first chunk: the pool is restarted,
-    the unfinished chunks rerun and the map is identical."""
-    spec, ref = conner_map
+def test_killed_worker_rerun_identical(tmp_path, caplog):
+    """SIGKILL of a pool worker (by its pid) after its first chunk: the pool is restarted,
+    the unfinished chunks rerun and the map is identical to the cases computed in this
+    process without any executor. (20-s cases, so that work is left when the worker dies.)"""
+    from aeroservo.studies.lco_map.tasks import MapJob, run_chunk
+
+    spec = read_map(_case(tmp_path, text=CONNER.replace("duration_s = 3.0",
+                                                        "duration_s = 20.0")))
     killed: list[int] = []
 
     def progress(p):
@@ -206,7 +210,11 @@ def test_killed_worker_rerun_identical(conner_map, tmp_path, caplog):
                     progress=progress)
     assert killed
     assert "died" in caplog.text
-    _same(m.dataset, ref.dataset)
+    _, direct = run_chunk(MapJob.of(spec), [c.point for c in cases(spec)])
+    for c, rec in zip(cases(spec), direct, strict=True):
+        for k, v in rec.items():
+            got = m.dataset[k].values[c.index]
+            assert got == v or (math.isnan(v) and math.isnan(got)), k
 
 
 def test_interrupt_then_resume_identical(conner_map, tmp_path):

@@ -86,7 +86,9 @@ class DaskCluster:
                     raise ModelError(f"--scheduler {self.address}: no dask scheduler answered "
                                      f"within {self.timeout:g} s ({reason})") from None
             try:
-                yield _DaskSession(client)
+                # a LocalCluster's workers share this machine's files; a remote
+                # scheduler's may not: their records are then stored here
+                yield _DaskSession(client, shared_filesystem=cluster is not None)
             finally:
                 client.close()
         finally:
@@ -98,8 +100,9 @@ class DaskCluster:
 
 
 class _DaskSession:
-    def __init__(self, client) -> None:
+    def __init__(self, client, *, shared_filesystem: bool) -> None:
         self.client = client
+        self.shared_filesystem = shared_filesystem
 
     @property
     def workers(self) -> int:
@@ -107,13 +110,13 @@ class _DaskSession:
 
     def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any],
             on_result: Callable[[int, Any], None]) -> None:
-        """``fn(task)`` for every task on the cluster; ``on_result(i, result)`` here as each
+        """``fn(*task)`` for every task on the cluster; ``on_result(i, result)`` here as each
         finishes."""
         from distributed import as_completed
 
         futures = {}
         for i, t in enumerate(tasks):
-            futures[self.client.submit(fn, t, pure=False)] = i
+            futures[self.client.submit(fn, *t, pure=False)] = i
         try:
             for f in as_completed(futures):
                 on_result(futures[f], f.result())

@@ -19,7 +19,10 @@ from aeroservo._json import dumps
 from aeroservo.studies.lco_map.grid import Case, Chunk
 from aeroservo.studies.lco_map.quantities import PENDING, Quantity
 
-__all__ = ["ZarrMap", "map_attributes", "map_dataset", "write_netcdf"]
+__all__ = ["ZARR_CHUNK_CASES", "ZarrMap", "map_attributes", "map_dataset", "write_netcdf"]
+
+#: cases per zarr chunk aimed at (a few hundred kB per variable, a few files per variable)
+ZARR_CHUNK_CASES = 10_000
 
 
 def _engine_doc(engine) -> dict:
@@ -97,11 +100,22 @@ class ZarrMap:
         self.quantities = tuple(quantities)
         self.chunk = chunk
 
+    @property
+    def zarr_chunks(self) -> tuple[int, ...]:
+        """The zarr chunk shape: whole rows (the last axis), as many of the second-to-last
+        axis as make about :data:`ZARR_CHUNK_CASES` cases. One writer (the caller's process)
+        fills them region by region, so a region may cover part of a chunk."""
+        shape = self.spec.shape
+        row = shape[-1]
+        if len(shape) == 1:
+            return (row,)
+        k = max(1, min(shape[-2], ZARR_CHUNK_CASES // row))
+        return (*(1,) * (len(shape) - 2), k, row)
+
     def create(self) -> None:
         """A new store (an old one at the path is replaced) with every case pending."""
         ds = map_dataset(self.spec, self.quantities, {})
-        shape = (*(1,) * (len(self.spec.shape) - 1), min(self.chunk, self.spec.shape[-1]))
-        enc = {q.name: {"chunks": shape} for q in self.quantities}
+        enc = {q.name: {"chunks": self.zarr_chunks} for q in self.quantities}
         ds.to_zarr(self.path, mode="w", encoding=enc, consolidated=True, **_zarr_kwargs())
 
     def write(self, chunk: Chunk, records: Sequence[Mapping[str, float | int]]) -> None:

@@ -72,6 +72,8 @@ class _PoolSession:
     def __init__(self, pool: ProcessPool) -> None:
         self.pool = pool
         self.workers = pool.workers
+        #: the workers see this process's files (they store their records themselves)
+        self.shared_filesystem = True
         self._ex: ProcessPoolExecutor | None = None
 
     def _executor(self) -> ProcessPoolExecutor:
@@ -94,7 +96,7 @@ class _PoolSession:
 
     def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any],
             on_result: Callable[[int, Any], None]) -> None:
-        """``fn(task)`` for every task on the pool; ``on_result(i, result)`` in the caller's
+        """``fn(*task)`` for every task on the pool; ``on_result(i, result)`` in the caller's
         process as each finishes (in completion order). A dead worker's chunks are rerun on
         a new pool (module notes)."""
         pending = set(range(len(tasks)))
@@ -102,7 +104,7 @@ class _PoolSession:
         try:
             while pending:
                 ex = self._executor()
-                futures = {ex.submit(fn, tasks[i]): i for i in sorted(pending)}
+                futures = {ex.submit(fn, *tasks[i]): i for i in sorted(pending)}
                 progressed = False
                 try:
                     remaining = set(futures)

@@ -35,7 +35,7 @@ __all__ = ["LCOMap", "MapProgress", "chunk_size", "run_map"]
 log = logging.getLogger(__name__)
 
 #: most cases per chunk (task); fewer on small maps, so that every worker gets several
-MAX_CHUNK = 64
+MAX_CHUNK = 100
 #: chunks per worker aimed at (load balance against the per-task overhead)
 CHUNKS_PER_WORKER = 16
 
@@ -162,19 +162,24 @@ def run_map(spec: MapSpec, out_dir: str | Path, *, executor: Any = None,
             say(MapProgress(done, total, reused))
         # each task: the cases of a chunk not in the store
         missing = [[c for c in part.cases if c.key not in records] for part in todo]
-        fn = functools.partial(run_chunk, MapJob.of(spec))
+        # the workers store their records where they share this file system (the pool, a
+        # LocalCluster), off this process; else this process stores what they return
+        shared = session.shared_filesystem
+        fn = functools.partial(run_chunk, MapJob.of(spec, store if shared else None))
 
         def finished(i: int, result: tuple[int, list[dict]]) -> None:
             nonlocal done
             pid, recs = result
             for c, rec in zip(missing[i], recs, strict=True):
-                store.save(c.key, rec, quantities)
+                if not shared:
+                    store.save(c.key, rec, quantities)
                 records[c.key] = rec
             zmap.write(todo[i], [records[c.key] for c in todo[i].cases])
             done += len(recs)
             say(MapProgress(done, total, reused, pid))
 
-        session.run(fn, [tuple(c.point for c in m) for m in missing], finished)
+        session.run(fn, [(tuple(c.point for c in m), tuple(c.key for c in m))
+                         for m in missing], finished)
         workers = session.workers
     ds = map_dataset(spec, quantities, {c.index: records[c.key] for c in all_cases})
     nc = out / "map.nc"
