@@ -282,3 +282,71 @@ def test_unanswered_scheduler_writes_nothing(conner_map, tmp_path):
         run_map(spec, tmp_path / "out", executor=DaskCluster(address="tcp://127.0.0.1:9",
                                                              timeout=1.0))
     assert not (tmp_path / "out").exists()
+
+
+# -- aircraft case files -----------------------------------------------------------------
+
+UAV = """
+[model]
+name = "uav"
+
+[flight]
+speed = 25.0
+
+[freeplay]
+right_deg = 0.5
+left_deg = 0.5
+
+[simulation]
+scenario = "open-loop-step"
+duration = 2.0
+output_rate = 200.0
+
+[outputs]
+signals = ["delta_s_aileron_right", "delta_s_aileron_left", "roll_rate"]
+
+[map]
+{extra}
+"""
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("[map.axes]\nflight.altitude = { values = [1.0, 2.0] }", "unknown axis 'flight.altitude'"),
+    ("[map.axes]\ncontroller.kp = { values = [0.1, 0.2] }", "no fixed PI gains"),
+    ("[map.axes]\nflight.speed = { values = [25.0, 0.01] }", "below"),
+    ("[map.axes]\nfreeplay.left_deg = { values = [0.5, -0.1] }", "must be >= 0"),
+    ("signals = [\"p_ref\"]\n[map.axes]\nflight.speed = { values = [25.0] }",
+     "unknown signal 'p_ref'"),
+])
+def test_aircraft_map_bad_input(tmp_path, extra, message):
+    with pytest.raises(ModelError, match=message) as exc:
+        read_map(_case(tmp_path, extra, text=UAV.replace("{", "{{").replace("}", "}}")
+                       .replace("{{extra}}", "{extra}")))
+    assert "line " in str(exc.value)
+
+
+@pytest.mark.slow  # the UAV's plants in a worker and here (~40 s)
+def test_aircraft_case_is_the_case_run(tmp_path):
+    """A UAV map point equals ``aeroservo run`` of the same case (run_case's LCO analysis of
+    the aileron spring deformations over the second half), and the right gap axis is
+    applied (the right and left amplitudes differ where the gaps do)."""
+    from aeroservo.studies.cases import read_case, run_case
+
+    text = UAV.replace("{", "{{").replace("}", "}}").replace("{{extra}}", "{extra}")
+    p = _case(tmp_path, "[map.axes]\nfreeplay.right_deg = { values = [0.5, 0.25] }",
+              text=text)
+    spec = read_map(p)
+    m = run_map(spec, tmp_path / "out", executor=ProcessPool(1))
+    plain = tmp_path / "plain.toml"
+    plain.write_text(p.read_text().split("[map]")[0])
+    doc = run_case(read_case(plain), tmp_path / "run")
+    ds = m.dataset
+    for side in ("right", "left"):
+        name = f"delta_s_aileron_{side}"
+        lco = doc["runs"][0]["lco"][name]
+        assert math.degrees(ds[f"{name}_amplitude"].values[0]) == lco["amplitude_deg"]
+        f = ds[f"{name}_frequency"].values[0]
+        assert (lco["frequency_hz"] is None and math.isnan(f)) or f == lco["frequency_hz"]
+    r = ds["delta_s_aileron_right_amplitude"].values
+    left = ds["delta_s_aileron_left_amplitude"].values
+    assert r[0] != r[1] and not np.isclose(r[1], left[1], rtol=1e-3)
