@@ -190,31 +190,58 @@ def test_dask_local_cluster_identical_to_pool(conner_map, tmp_path):
     _same(m.dataset, ref.dataset)
 
 
-def test_killed_worker_rerun_identical(tmp_path, caplog):
-    """SIGKILL of a pool worker (by its pid) after its first chunk: the pool is restarted,
-    the unfinished chunks rerun and the map is identical to the cases computed in this
-    process without any executor. (20-s cases, so that work is left when the worker dies.)"""
+@pytest.fixture(scope="module")
+def long_map(tmp_path_factory):
+    """The map with 20-s cases (so that work is left when a worker dies) and its records
+    computed in this process, without any executor."""
     from aeroservo.studies.lco_map.tasks import MapJob, run_chunk
 
-    spec = read_map(_case(tmp_path, text=CONNER.replace("duration_s = 3.0",
-                                                        "duration_s = 20.0")))
-    killed: list[int] = []
+    d = tmp_path_factory.mktemp("long")
+    spec = read_map(_case(d, text=CONNER.replace("duration_s = 3.0", "duration_s = 20.0")))
+    _, direct = run_chunk(MapJob.of(spec), [c.point for c in cases(spec)])
+    return spec, direct
 
+
+def _same_as_direct(ds, spec, direct) -> None:
+    for c, rec in zip(cases(spec), direct, strict=True):
+        for k, v in rec.items():
+            got = ds[k].values[c.index]
+            assert got == v or (math.isnan(v) and math.isnan(got)), k
+
+
+def _killer(killed: list[int]):
     def progress(p):
         if not killed and p.pid is not None:
             os.kill(p.pid, signal.SIGKILL)
             killed.append(p.pid)
 
+    return progress
+
+
+def test_killed_worker_rerun_identical(long_map, tmp_path, caplog):
+    """SIGKILL of a pool worker (by its pid) after its first chunk: the pool is restarted,
+    the unfinished chunks rerun and the map is identical to the cases computed in this
+    process without any executor."""
+    spec, direct = long_map
+    killed: list[int] = []
     with caplog.at_level(logging.WARNING, logger="aeroservo.studies.lco_map.pool"):
         m = run_map(spec, tmp_path / "out", executor=ProcessPool(2), chunk=1,
-                    progress=progress)
+                    progress=_killer(killed))
     assert killed
     assert "died" in caplog.text
-    _, direct = run_chunk(MapJob.of(spec), [c.point for c in cases(spec)])
-    for c, rec in zip(cases(spec), direct, strict=True):
-        for k, v in rec.items():
-            got = m.dataset[k].values[c.index]
-            assert got == v or (math.isnan(v) and math.isnan(got)), k
+    _same_as_direct(m.dataset, spec, direct)
+
+
+@pytest.mark.slow  # a LocalCluster of 2 and a restarted worker (~30 s)
+def test_killed_dask_worker_rerun_identical(long_map, tmp_path):
+    """SIGKILL of a LocalCluster worker (by its pid) after its first chunk: the scheduler
+    reschedules its tasks, the nanny restarts it, and the map is identical."""
+    spec, direct = long_map
+    killed: list[int] = []
+    m = run_map(spec, tmp_path / "out", executor=DaskCluster(local_workers=2), chunk=1,
+                progress=_killer(killed))
+    assert killed
+    _same_as_direct(m.dataset, spec, direct)
 
 
 def test_interrupt_then_resume_identical(conner_map, tmp_path):

@@ -118,8 +118,10 @@ class _DaskSession:
         for i, t in enumerate(tasks):
             futures[self.client.submit(fn, *t, pure=False)] = i
         try:
-            for f in as_completed(futures):
-                on_result(futures[f], f.result())
+            for f in as_completed(list(futures)):
+                # released once gathered: a worker that dies later does not make the
+                # scheduler recompute a result already here
+                on_result(futures.pop(f), f.result())
         except BaseException:
             self.client.cancel(list(futures), force=True)
             raise
