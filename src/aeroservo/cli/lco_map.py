@@ -106,7 +106,9 @@ def lco_map_command(
                              progress=progress)
     doc = result.summary()
     if plot is not None:
-        result.plot(plot)
+        from aeroservo.plots.lco_map import plot_lco_map
+
+        plot_lco_map(result, plot)
         doc["files"]["plot"] = str(plot)
     if as_json:
         typer.echo(json_text(doc))

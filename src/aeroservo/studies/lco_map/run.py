@@ -76,13 +76,6 @@ class LCOMap:
     seconds: float
     executor: dict
 
-    def plot(self, path: str | Path | None = None, **kw: Any):
-        """Heat maps of amplitude and frequency with the LCO boundary
-        (:func:`aeroservo.plots.lco_map.plot_lco_map`)."""
-        from aeroservo.plots.lco_map import plot_lco_map
-
-        return plot_lco_map(self, path, **kw)
-
     def summary(self) -> dict:
         ds = self.dataset
         n_lco = int((ds["lco"].values == 1).sum()) if "lco" in ds else None
