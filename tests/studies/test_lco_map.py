@@ -377,3 +377,30 @@ def test_aircraft_case_is_the_case_run(tmp_path):
     r = ds["delta_s_aileron_right_amplitude"].values
     left = ds["delta_s_aileron_left_amplitude"].values
     assert r[0] != r[1] and not np.isclose(r[1], left[1], rtol=1e-3)
+
+
+def test_heat_map_boundary_between_lco_and_none(tmp_path):
+    """The LCO boundary of the heat maps is the 0.5 contour of ``lco``: on a map whose LCO
+    region is speed_ratio > 0.45 (grid 0.3, 0.375, ..., 0.6), it runs midway between the
+    columns 0.45 and 0.525."""
+    from aeroservo.plots.lco_map import plot_lco_map
+    from aeroservo.studies.lco_map.dataset import map_dataset
+
+    spec = read_map(_case(tmp_path, text=CONNER.replace("num = 4", "num = 5")))
+    qs = spec.quantities()
+    recs = {}
+    for c in cases(spec):
+        u = c.values["speed_ratio"]
+        rec = {q.name: (0.01 * u if q.dtype == "float64" else 0) for q in qs}
+        rec["lco"] = int(u > 0.45)
+        recs[c.index] = rec
+    ds = map_dataset(spec, qs, recs)
+    fig = plot_lco_map(ds, tmp_path / "m.png")
+    assert (tmp_path / "m.png").stat().st_size > 5_000
+    for ax in fig.axes[:2]:
+        (cs,) = [c for c in ax.collections if hasattr(c, "get_paths")
+                 and type(c).__name__ in ("QuadContourSet", "ContourSet")]
+        xs = np.concatenate([p.vertices[:, 0] for p in cs.get_paths() if len(p.vertices)])
+        assert np.allclose(xs, 0.4875)
+    with pytest.raises(ModelError, match="2 axes"):
+        plot_lco_map(ds.isel(gap_deg=0))
