@@ -37,7 +37,7 @@ def _progress_bar():
 
 @lco_app.command("map")
 def lco_map_command(
-    case: Annotated[str, typer.Argument(help="case file (TOML) with a [map] table, e.g. "
+    case: Annotated[str, typer.Argument(help="case file (TOML) with a \\[map] table, e.g. "
                                         "examples/conner_map.toml")],
     out: Annotated[str | None, typer.Option(
         help="output directory (default: <case name>-map in the current directory)")] = None,
@@ -54,7 +54,7 @@ def lco_map_command(
         "FILE.png")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
 ) -> None:
-    """Sweep a case over the axes of its [map] table and map its limit cycles.
+    """Sweep a case over the axes of its \\[map] table and map its limit cycles.
 
     Each case (a grid point) is simulated (exact event-driven time simulation) and the LCO
     status, frequency (Hz), amplitude (half peak-to-peak) and RMS of every recorded signal
