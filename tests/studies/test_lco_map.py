@@ -404,3 +404,15 @@ def test_heat_map_boundary_between_lco_and_none(tmp_path):
         assert np.allclose(xs, 0.4875)
     with pytest.raises(ModelError, match="2 axes"):
         plot_lco_map(ds.isel(gap_deg=0))
+
+
+def test_examples_read():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2] / "examples"
+    c = read_map(root / "conner_map.toml")
+    assert c.shape == (33, 3) and c.dims == ("speed_ratio", "gap_deg")
+    assert c.engines[0].window == (10.0, 20.0) and c.target.reference_speed == 23.9
+    u = read_map(root / "uav_freeplay_map.toml")
+    assert u.dims == ("flight_speed", "freeplay_right_deg") and u.shape == (3, 4)
+    assert u.signals[0] == "delta_s_aileron_right"
