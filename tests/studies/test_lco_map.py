@@ -244,10 +244,11 @@ def test_killed_dask_worker_rerun_identical(long_map, tmp_path):
     _same_as_direct(m.dataset, spec, direct)
 
 
-def test_interrupt_then_resume_identical(conner_map, tmp_path):
-    """A KeyboardInterrupt after three chunks keeps their cases in the store; --resume
-    computes only the others and gives the identical map."""
-    spec, ref = conner_map
+def test_interrupt_then_resume_identical(long_map, tmp_path):
+    """A KeyboardInterrupt after three chunks stops the pool; the cases finished by then (the
+    three, and any the worker stored meanwhile) are in the store, no netCDF is written, and
+    --resume computes only the others and gives the identical map."""
+    spec, direct = long_map
     seen = []
 
     def progress(p):
@@ -258,11 +259,11 @@ def test_interrupt_then_resume_identical(conner_map, tmp_path):
     with pytest.raises(KeyboardInterrupt):
         run_map(spec, tmp_path / "out", executor=ProcessPool(1), chunk=1, progress=progress)
     assert not (tmp_path / "out" / "map.nc").exists()
-    stored = list((tmp_path / "out" / "cases").glob("*.npz"))
-    assert len(stored) == 3
+    stored = len(list((tmp_path / "out" / "cases").glob("*.npz")))
+    assert 3 <= stored < 8
     m = run_map(spec, tmp_path / "out", executor=ProcessPool(1), resume=True)
-    assert m.reused == 3 and m.computed == 5
-    _same(m.dataset, ref.dataset)
+    assert m.reused == stored and m.computed == 8 - stored
+    _same_as_direct(m.dataset, spec, direct)
 
 
 def test_corrupt_record_is_recomputed(conner_map, tmp_path):
