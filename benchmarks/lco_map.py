@@ -20,6 +20,7 @@ import argparse
 import json
 import math
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -96,6 +97,7 @@ def main() -> None:
                          "identical_to_first": identical, "chunk": m.executor["chunk"],
                          "load_average_before": load0,
                          "load_average_after": os.getloadavg()[0]})
+            print(json.dumps(runs[-1]), file=sys.stderr, flush=True)  # each run as it ends
     rate = {(r["engine"], r["workers"]): r["cases_per_second"] for r in runs}
     doc = {"runs": runs, "baseline": baseline,
            "speedup_1_to_2": {e: rate[(e, 2)] / rate[(e, 1)] for e in ("pool", "dask")},
