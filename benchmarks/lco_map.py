@@ -83,7 +83,9 @@ def main() -> None:
         baseline = _serial(spec, min(spec.n_cases, 1000))
         baseline["load_average"] = os.getloadavg()[0]
         runs, first = [], None
-        for name, workers in (("pool", 1), ("pool", 2), ("dask", 1), ("dask", 2)):
+        # pool and dask side by side at each worker count: this shared machine's load
+        # changes over minutes, and the pair it compares should see the same
+        for name, workers in (("pool", 1), ("dask", 1), ("pool", 2), ("dask", 2)):
             ex = ProcessPool(workers) if name == "pool" else DaskCluster(local_workers=workers)
             load0 = os.getloadavg()[0]
             t0 = time.perf_counter()
