@@ -54,6 +54,44 @@ def uav():
     return _uav()
 
 
+#: chordwise boxes of the coarser mesh the machinery tests use (the UAV's mesh before the
+#: mesh-convergence study chose the built-in one): a third of the built-in counts, about a
+#: ninth of the AIC work
+COARSE_CHORD_BOXES = {"wing": 12, "horizontal tail": 7, "vertical tail": 8}
+
+
+@functools.cache
+def _uav_coarse():
+    import dataclasses
+
+    from aeroservo.models.uav import UAVParameters
+    from aeroservo.models.uav_aero import uav_aero_model
+
+    return dataclasses.replace(_uav(), aero=uav_aero_model(UAVParameters(),
+                                                           COARSE_CHORD_BOXES))
+
+
+@pytest.fixture(scope="session")
+def uav_coarse():
+    """The built-in UAV on the coarser :data:`COARSE_CHORD_BOXES` mesh (structure, splines and
+    actuators as built in), for tests of machinery (caches, identities, plant assembly) that
+    do not test the built-in aircraft's numbers."""
+    return _uav_coarse()
+
+
+@pytest.fixture(scope="session")
+def aic_cache():
+    """The AIC cache shared by the whole test session: ``$AEROSERVO_CACHE_DIR`` or
+    ``~/.cache/aeroservo``, the one the CLI, the demo and ``validate`` use, so that each
+    mesh's AICs at each list of reduced frequencies are computed once per session (and, on a
+    machine that keeps the folder, once). Entries are keyed by every input of the AICs and
+    the doublet-lattice implementation, so sharing them cannot change a result; tests of the
+    cache itself use their own empty folders."""
+    from aeroservo.aero.cache import default_cache
+
+    return default_cache()
+
+
 @functools.cache
 def _uav_comparison(symmetry: str):
     from aeroservo.structure.comparison import fm_comparison
@@ -76,13 +114,13 @@ TEST_K = (0.0, 0.1, 0.3, 0.6, 1.0, 2.0)
 
 
 @pytest.fixture(scope="session")
-def uav_test_gafs(tmp_path_factory):
-    """UAV GAFs (17 modes, both half models) at TEST_K, computed once per session."""
-    from aeroservo.aero.cache import AICCache
+def uav_test_gafs(aic_cache):
+    """GAFs (17 modes, both half models) of the UAV on the coarser mesh (:func:`uav_coarse`)
+    at TEST_K, computed once per session: for tests of fits, plants and caches, not of the
+    built-in aircraft's numbers."""
     from aeroservo.ase.plants import aircraft_gafs
 
-    cache = AICCache(tmp_path_factory.mktemp("aic"))
-    return aircraft_gafs(_uav(), k=TEST_K, cache=cache)
+    return aircraft_gafs(_uav_coarse(), k=TEST_K, cache=aic_cache)
 
 
 @pytest.fixture(scope="session")

@@ -1,39 +1,31 @@
-"""Regression pins of aeroservo's own output (not validation): the UAV's numbers as computed
-before the generic-aircraft refactor, at commit 652a0668b550585c4fe4ac98020ee6d8fb00018d; they
-must stay within 1e-9 relative.
+"""Regression pins of aeroservo's own output (not validation): the built-in UAV's numbers as
+this module computes them, stored in ``data/uav_baseline.json``; they must stay within 1e-9
+relative. A difference means the output changed: if the change is intended, re-capture the
+pins and say in the commit which numbers moved and why.
 
-``data/uav_baseline.json`` was written at that commit by a capture script (outside the
-repository, ``baseline_capture.py``) calling what ``aeroservo demo`` calls with its default
-inputs: the built-in UAV at 25 m/s, half-gap 0.5 deg, aileron command -0.5 deg, 17 modes,
-the default AIC cache, flutter speeds 5-60 m/s by 1 m/s. Each section is recomputed here
-through the generic API (``aircraft_plants``, ``flutter_study``, ``pk_case``,
+The pins are what ``aeroservo demo`` computes with its default inputs: the built-in UAV
+(its doublet-lattice mesh, :data:`~aeroservo.models.uav_aero.CHORD_BOXES`, is stored with
+the pins and checked first) at 25 m/s, half-gap 0.5 deg, aileron command -0.5 deg, 17
+modes, the default AIC cache, flutter speeds 5-60 m/s by 1 m/s. Each section is computed
+through the public API (``aircraft_plants``, ``flutter_study``, ``pk_case``,
 ``maneuver_study``, ``run_scenario``, ``lco_speed_sweep``, ``fm_comparison``,
 ``report.demo.summary_lines``) and compared number by number at a relative tolerance of 1e-9
 (no absolute tolerance), strings, integers, booleans, None and the layout exactly.
 
-The doublet-lattice AICs are PanelAero's, as at the baseline (``AEROSERVO_DLM=panelaero``,
-:data:`DLM`). aeroservo's compiled kernel gives the same GAFs to round-off (1e-15 relative on
-the UAV), but the chain amplifies round-off far beyond 1e-9: measured with the compiled
-kernel, 5e-9 on the Roger flutter points, 1e-8 on the PI design, 8e-6 on the p-k divergence
-speed (an unrefined zero crossing), 1e-5 on the Minimum-State plant's disconnected flutter
-speed and 3e-5 on the scenarios' LCO amplitudes (the ill-conditioned Minimum-State fit, see
-:func:`~aeroservo.ase.plants.aircraft_plants`). A pin at 1e-9 holds only for
-bit-identical inputs, so it pins the AICs' implementation too; the two implementations are
-compared with each other by the DLM tests.
+Re-capture (writes ``data/uav_baseline.json`` from this module's own :func:`capture`, the
+same functions the tests call)::
 
-The ``pk`` section was re-captured (same inputs, this module's own computation) when the p-k
-method stopped letting two modes converge on one root: the antisymmetric disconnected case
-gained the slow free-aileron root (unstable from the first speed, 5 m/s, 0.59 Hz, to 19.5
-m/s; before, its mode sat on another mode's root), and the symmetric cases' sixth crossing
-beyond the fitted k range (k = 23-24) moved from 60.9 to 64.0 Hz (a mode that had shared a
-root); every other p-k number is unchanged.
+    PYTHONPATH=src python tests/regression/test_uav_regression.py
 
-Signal and actuator names changed with the refactor; the baseline's names are mapped
-explicitly (:data:`NAMES`): the trim's actuator ``aileron_actuator`` (the spring's name) is
-now the actuator's name ``aileron``, and the loop signals ``delta_c_right``,
-``delta_s_right``, ``delta_a_right`` (and ``_left``) are now ``delta_c_aileron_right`` etc.
-The hinge moments ``HM_aileron_*``, ``roll_rate``, ``p_ref``, ``delta_cmd`` and the demo's
-summary lines (``right 0.727 deg``) kept theirs.
+The AICs are those of aeroservo's compiled doublet-lattice kernel (the default
+implementation; its tag is stored with the pins). The chain amplifies round-off far beyond
+1e-9 (measured on the former 12 / 7 / 8-box mesh between the compiled kernel and PanelAero,
+whose GAFs agree to 1e-15 relative: 5e-9 on the Roger flutter points, 1e-8 on the PI
+design, 8e-6 on the p-k divergence speed, an unrefined zero crossing, 1e-5 on the
+Minimum-State plant's disconnected flutter speed and 3e-5 on the scenarios' LCO amplitudes,
+the ill-conditioned Minimum-State fit, see :func:`~aeroservo.ase.plants.aircraft_plants`), so
+a pin at 1e-9 holds only for bit-identical inputs: it pins the AICs' implementation too (the
+two implementations are compared with each other by the doublet-lattice tests).
 """
 
 from __future__ import annotations
@@ -50,42 +42,21 @@ from aeroservo._blas import single_thread_blas
 from aeroservo.errors import ExtrapolationWarning
 
 DATA = Path(__file__).resolve().parent / "data" / "uav_baseline.json"
-SOURCE_COMMIT = "652a0668b550585c4fe4ac98020ee6d8fb00018d"
 RTOL = 1e-9
-#: the doublet-lattice implementation of the baseline's AICs (module notes)
-DLM = "panelaero"
 
-# the demo's default inputs, as captured
+# the demo's default inputs
 SPEED = 25.0
 GAP_DEG = 0.5
 AILERON_COMMAND_DEG = -0.5
 N_MODES = 17
 CACHE = "default"
 SYMMETRIES = ("symmetric", "antisymmetric")
-
-#: baseline name -> name through the generic API (dictionary keys and string values)
-NAMES = {
-    "aileron_actuator": "aileron",  # the trim's actuator: was the spring's name
-    **{f"delta_{x}_{side}": f"delta_{x}_aileron_{side}"
-       for x in ("c", "s", "a") for side in ("right", "left")},
-}
+INPUTS = {"model": "uav", "speed": SPEED, "gap_deg": GAP_DEG,
+          "aileron_command_deg": AILERON_COMMAND_DEG, "n_modes": N_MODES,
+          "flutter_speeds_m_per_s": [5.0, 60.0, 1.0]}
 
 
 # --------------------------------------------------------------------------- comparison
-
-def _rename(x):
-    """The baseline with its names mapped to the generic API's (:data:`NAMES`)."""
-    if isinstance(x, dict):
-        return {NAMES.get(k, k): _rename(v) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_rename(v) for v in x]
-    if isinstance(x, str):
-        if x in NAMES:
-            return NAMES[x]
-        # the trim's outcome notes name the actuator: "not consistent (aileron_actuator: ...)"
-        return x.replace("(aileron_actuator: ", "(aileron: ")
-    return x
-
 
 def plain(x):
     """numpy scalars -> float/int, complex -> [re, im], tuples/arrays -> lists (as the
@@ -163,36 +134,18 @@ def assert_matches(expected, actual, path: str) -> None:
     assert not out, f"{len(out)} difference(s) from the baseline:\n{shown}"
 
 
-# --------------------------------------------------------------------------- the study
-
-@pytest.fixture(scope="module")
-def baseline() -> dict:
-    doc = json.loads(DATA.read_text())
-    assert doc["source_commit"] == SOURCE_COMMIT
-    assert doc["inputs"] == {"model": "uav", "speed": SPEED, "gap_deg": GAP_DEG,
-                             "aileron_command_deg": AILERON_COMMAND_DEG, "n_modes": N_MODES,
-                             "flutter_speeds_m_per_s": [5.0, 60.0, 1.0]}
-    return doc
+# --------------------------------------------------------------------------- the computation
 
 
-@pytest.fixture(autouse=True)
-def _numerics():
-    """As the capture: single-threaded BLAS, extrapolation warnings ignored."""
-    with single_thread_blas(), warnings.catch_warnings():
-        warnings.simplefilter("ignore", ExtrapolationWarning)
-        yield
+def _provenance() -> dict:
+    """What the pins depend on besides the code: the built-in mesh and the DLM kernel."""
+    from aeroservo.aero.dlm_kernel import implementation_tag
+    from aeroservo.models.uav_aero import CHORD_BOXES
+
+    return {"chord_boxes": dict(CHORD_BOXES), "dlm": implementation_tag()}
 
 
-@pytest.fixture(scope="module")
-def panelaero_aics():
-    """The baseline's AICs: PanelAero's doublet lattice (module notes), for this module."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("AEROSERVO_DLM", DLM)
-        yield DLM
-
-
-@pytest.fixture(scope="module")
-def aircraft(panelaero_aics):
+def _aircraft():
     from aeroservo.models.registry import resolve_model
 
     ac = resolve_model("uav")
@@ -208,47 +161,34 @@ def _speeds() -> np.ndarray:
     return v
 
 
-@pytest.fixture(scope="module")
-def flutter_plants(aircraft):
+def _flutter_plants(aircraft):
     """The flutter plants (Roger, 6 optimized lags), as the demo's flutter and p-k stages."""
     from aeroservo.ase.plants import aircraft_plants
 
-    with single_thread_blas():
-        return aircraft_plants(aircraft, cache=CACHE)
+    return aircraft_plants(aircraft, cache=CACHE)
 
 
-@pytest.fixture(scope="module")
-def flutter_cases(flutter_plants):
+def _flutter_cases(flutter_plants):
     from aeroservo.studies.flutter import flutter_study
 
-    with single_thread_blas(), warnings.catch_warnings():
-        warnings.simplefilter("ignore", ExtrapolationWarning)
-        return flutter_study(flutter_plants, _speeds())
+    return flutter_study(flutter_plants, _speeds())
 
 
-@pytest.fixture(scope="module")
-def study(aircraft):
+def _study(aircraft):
     """The Minimum-State plants, trim with free play and PI design at 25 m/s."""
     from aeroservo.ase.plants import aircraft_plants
     from aeroservo.studies.scenarios import maneuver_study
 
-    with single_thread_blas(), warnings.catch_warnings():
-        warnings.simplefilter("ignore", ExtrapolationWarning)
-        plants = aircraft_plants(aircraft, rfa="minimum_state", cache=CACHE)
-        return maneuver_study(plants, speed=SPEED, gap_deg=GAP_DEG,
-                              aileron_command_deg=AILERON_COMMAND_DEG)
+    plants = aircraft_plants(aircraft, rfa="minimum_state", cache=CACHE)
+    return maneuver_study(plants, speed=SPEED, gap_deg=GAP_DEG,
+                          aileron_command_deg=AILERON_COMMAND_DEG)
 
 
-@pytest.fixture(scope="module")
-def scenarios(study):
+def _scenarios(study):
     from aeroservo.studies.scenarios import SCENARIOS, run_scenario
 
-    with single_thread_blas(), warnings.catch_warnings():
-        warnings.simplefilter("ignore", ExtrapolationWarning)
-        return {name: run_scenario(name, study) for name in SCENARIOS}
+    return {name: run_scenario(name, study) for name in SCENARIOS}
 
-
-# --------------------------------------------------------------------------- sections
 
 def _table1(aircraft) -> dict:
     """As the demo's modes stage: the first actuator moving in each half model (the UAV's
@@ -318,74 +258,167 @@ def _history_digest(res) -> dict:
             "last_event_time": ev[-1].time if ev else None, "outputs": outs}
 
 
-# --------------------------------------------------------------------------- the pins
-
-def test_table1(baseline, aircraft):
-    assert_matches(_rename(baseline["table1"]), _table1(aircraft), "table1")
-
-
-def test_flutter(baseline, flutter_cases, flutter_plants):
-    assert_matches(_rename(baseline["flutter"]), _cases(flutter_cases, flutter_plants),
-                   "flutter")
-
-
-def test_pk(baseline, flutter_plants):
+def _pk(flutter_plants) -> list:
     from aeroservo.studies.flutter import pk_case
 
-    cases = [pk_case(flutter_plants, s, a, _speeds())
-             for s in SYMMETRIES for a in ("connected", "disconnected")]
-    assert_matches(_rename(baseline["pk"]), _cases(cases), "pk")
+    return _cases([pk_case(flutter_plants, s, a, _speeds())
+                   for s in SYMMETRIES for a in ("connected", "disconnected")])
 
 
-def test_trim(baseline, study):
-    assert_matches(_rename(baseline["trim"]), study.trim.as_dict(), "trim")
-
-
-def test_design(baseline, study):
+def _design(study) -> dict:
     d = study.design
-    assert_matches(_rename(baseline["design"]),
-                   {**d.as_dict(), "fixed_unstable": d.fixed_unstable}, "design")
+    return {**d.as_dict(), "fixed_unstable": d.fixed_unstable}
 
 
-def test_study(baseline, study):
+def _study_section(study) -> dict:
     fl = study.disconnected_flutter
-    assert study.actuator == "aileron" and study.roll_rate == "roll_rate"
-    assert_matches(_rename(baseline["study"]), {
-        "speed": study.speed, "gap_rad": study.gap, "gap_left_rad": study.gap_left,
-        "aileron_command_rad": study.aileron_command, "k_theta": study.k_theta,
-        "disconnected_root_hz": study.disconnected_root_hz,
-        "disconnected_flutter": None if fl is None
-        else {"speed": fl[0], "frequency_hz": fl[1]},
-        "plant_states": int(study.plant.A.shape[0])}, "study")
+    return {"speed": study.speed, "gap_rad": study.gap, "gap_left_rad": study.gap_left,
+            "aileron_command_rad": study.aileron_command, "k_theta": study.k_theta,
+            "disconnected_root_hz": study.disconnected_root_hz,
+            "disconnected_flutter": None if fl is None
+            else {"speed": fl[0], "frequency_hz": fl[1]},
+            "plant_states": int(study.plant.A.shape[0])}
 
 
-@pytest.mark.parametrize("name", ["open-loop-step", "roll-step-linear", "roll-step-freeplay",
-                                  "roll-maneuver"])
-def test_scenario(baseline, scenarios, name):
-    assert list(scenarios) == list(baseline["scenarios"])
-    sr = scenarios[name]
-    doc = sr.as_dict()
-    # new in the generic result: the roll actuator's name (not in the baseline)
-    assert doc.pop("actuator") == "aileron"
-    expected = _rename(baseline["scenarios"][name])
-    assert_matches(expected["as_dict"], doc, f"scenarios.{name}.as_dict")
-    assert_matches(expected["history_digest"], _history_digest(sr.result),
-                   f"scenarios.{name}.history_digest")
+def _scenario_section(sr) -> dict:
+    return {"as_dict": sr.as_dict(), "history_digest": _history_digest(sr.result)}
 
 
-def test_summary(baseline, flutter_cases, study, scenarios):
-    """The demo's five summary lines, word for word."""
+def _summary(flutter_cases, study, scenarios) -> list:
+    """The demo's five summary lines."""
     from aeroservo.report.demo import DemoResult, summary_lines
 
     res = DemoResult(out_dir=Path("."), inputs={
         "model": "uav", "speed": SPEED, "gap_deg": GAP_DEG,
         "aileron_command_deg": AILERON_COMMAND_DEG, "n_modes": N_MODES, "cache": CACHE})
     res.flutter_cases, res.study, res.scenarios = flutter_cases, study, scenarios
-    assert_matches(baseline["summary"], summary_lines(res), "summary")
+    return summary_lines(res)
+
+
+def _lco_sweep(study) -> list:
+    from aeroservo.studies.scenarios import lco_speed_sweep
+
+    return lco_speed_sweep(study.plants, gap_deg=GAP_DEG)
+
+
+def capture() -> dict:
+    """Every pinned section, computed as the tests compute them (the module notes)."""
+    with single_thread_blas(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        aircraft = _aircraft()
+        plants = _flutter_plants(aircraft)
+        cases = _flutter_cases(plants)
+        study = _study(aircraft)
+        scenarios = _scenarios(study)
+        doc = {"inputs": INPUTS, **_provenance(),
+               "table1": _table1(aircraft),
+               "flutter": _cases(cases, plants),
+               "pk": _pk(plants),
+               "trim": study.trim.as_dict(),
+               "design": _design(study),
+               "study": _study_section(study),
+               "scenarios": {n: _scenario_section(r) for n, r in scenarios.items()},
+               "summary": _summary(cases, study, scenarios),
+               "lco_sweep": _lco_sweep(study)}
+    return plain(doc)
+
+
+# --------------------------------------------------------------------------- fixtures
+
+@pytest.fixture(scope="module")
+def baseline() -> dict:
+    doc = json.loads(DATA.read_text())
+    assert doc["inputs"] == INPUTS
+    assert {"chord_boxes": doc["chord_boxes"], "dlm": doc["dlm"]} == _provenance(), (
+        "the pins were captured on another mesh or doublet-lattice kernel: re-capture them "
+        "(module notes)")
+    return doc
+
+
+@pytest.fixture(autouse=True)
+def _numerics():
+    """As the capture: single-threaded BLAS, extrapolation warnings ignored."""
+    with single_thread_blas(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        yield
+
+
+@pytest.fixture(scope="module")
+def aircraft():
+    return _aircraft()
+
+
+@pytest.fixture(scope="module")
+def flutter_plants(aircraft):
+    with single_thread_blas():
+        return _flutter_plants(aircraft)
+
+
+@pytest.fixture(scope="module")
+def flutter_cases(flutter_plants):
+    with single_thread_blas(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        return _flutter_cases(flutter_plants)
+
+
+@pytest.fixture(scope="module")
+def study(aircraft):
+    with single_thread_blas(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        return _study(aircraft)
+
+
+@pytest.fixture(scope="module")
+def scenarios(study):
+    with single_thread_blas(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        return _scenarios(study)
+
+
+# --------------------------------------------------------------------------- the pins
+
+def test_table1(baseline, aircraft):
+    assert_matches(baseline["table1"], _table1(aircraft), "table1")
+
+
+def test_flutter(baseline, flutter_cases, flutter_plants):
+    assert_matches(baseline["flutter"], _cases(flutter_cases, flutter_plants), "flutter")
+
+
+def test_pk(baseline, flutter_plants):
+    assert_matches(baseline["pk"], _pk(flutter_plants), "pk")
+
+
+def test_trim(baseline, study):
+    assert_matches(baseline["trim"], study.trim.as_dict(), "trim")
+
+
+def test_design(baseline, study):
+    assert_matches(baseline["design"], _design(study), "design")
+
+
+def test_study(baseline, study):
+    assert study.actuator == "aileron" and study.roll_rate == "roll_rate"
+    assert_matches(baseline["study"], _study_section(study), "study")
+
+
+@pytest.mark.parametrize("name", ["open-loop-step", "roll-step-linear", "roll-step-freeplay",
+                                  "roll-maneuver"])
+def test_scenario(baseline, scenarios, name):
+    assert list(scenarios) == list(baseline["scenarios"])
+    assert_matches(baseline["scenarios"][name], _scenario_section(scenarios[name]),
+                   f"scenarios.{name}")
+
+
+def test_summary(baseline, flutter_cases, study, scenarios):
+    """The demo's five summary lines, word for word."""
+    assert_matches(baseline["summary"], _summary(flutter_cases, study, scenarios), "summary")
 
 
 def test_lco_sweep(baseline, study):
-    from aeroservo.studies.scenarios import lco_speed_sweep
+    assert_matches(baseline["lco_sweep"], _lco_sweep(study), "lco_sweep")
 
-    rows = lco_speed_sweep(study.plants, gap_deg=GAP_DEG)
-    assert_matches(_rename(baseline["lco_sweep"]), rows, "lco_sweep")
+
+if __name__ == "__main__":
+    DATA.write_text(json.dumps(capture(), indent=1) + "\n")
+    print(f"wrote {DATA}")

@@ -1,15 +1,15 @@
 """Aerodynamic panels and splines of the example UAV (right half and symmetry plane).
 
-Surfaces (box chords from the doublet-lattice rule dx <= 0.08 V / f_max at 40 m/s and 60 Hz,
-see :func:`uav_aero_model`; the wing has 30 spanwise strips):
+Surfaces (box chords chosen by a mesh-convergence study, see :func:`uav_aero_model`; the
+wing has 30 spanwise strips):
 
 * wing: rectangular, chord 0.6 m, in two macro-panels split at the aileron's inboard edge
-  (y = 2 m), 12 chordwise boxes (0.05 m) so that the aileron hinge at 75 % chord is a box
-  edge (boxes 9/12); the aileron occupies the three aft rows of the outboard panel;
+  (y = 2 m), 36 chordwise boxes (1/60 m = 0.0167 m) so that the aileron hinge at 75 % chord
+  is a box edge (boxes 27/36); the aileron occupies the nine aft rows of the outboard panel;
 * horizontal tail (all-moving stabilizer): chord 0.35 m, semi-span 0.8 m, rotating about its
-  quarter-chord pivot at x = 2 m; 7 chordwise boxes (0.05 m);
-* vertical tail: in the plane y = 0, root chord 0.4 m, tip chord 0.3 m, height 0.6 m; 8
-  chordwise boxes (0.05 m at the root).
+  quarter-chord pivot at x = 2 m; 21 chordwise boxes (0.0167 m);
+* vertical tail: in the plane y = 0, root chord 0.4 m, tip chord 0.3 m, height 0.6 m; 24
+  chordwise boxes (0.0167 m at the root, 0.0125 m at the tip).
 
 Each surface follows its beam by a beam spline (rigid chords): wing boxes the wing's elastic
 axis, aileron boxes the aileron hinge-line nodes (so the aileron's rotation relative to the
@@ -36,28 +36,38 @@ AILERON = "aileron"
 STABILIZER = "stabilizer"
 
 
-#: chordwise boxes per surface, from the doublet-lattice rule (see :func:`uav_aero_model`)
-CHORD_BOXES = {"wing": 12, "horizontal tail": 7, "vertical tail": 8}
+#: chordwise boxes per surface, chosen by the mesh-convergence study (see :func:`uav_aero_model`)
+CHORD_BOXES = {"wing": 36, "horizontal tail": 21, "vertical tail": 24}
 
 
 def uav_aero_model(p, chord_boxes=None) -> AeroModel:
     """Panels of the UAV described by :class:`~aeroservo.models.uav.UAVParameters` ``p``.
 
-    Box chords follow the doublet-lattice rule of the MSC Nastran Aeroelastic Analysis User's
-    Guide, dx <= 0.08 V / f_max (at least about 12.5 boxes per wavelength), at the GAFs' upper
-    end, 40 m/s and 60 Hz (k = 2.83 of the tabulated k <= 3): dx <= 0.08 * 40 / 60 = 0.053 m.
-    Hence :data:`CHORD_BOXES`: wing 0.6 m / 12 = 0.05 m (the aileron hinge at 75 % chord on
-    the 9/12 box edge), horizontal tail 0.35 m / 7 = 0.05 m, fin 0.4 m / 8 = 0.05 m at the
-    root (0.0375 m at the tip). The spanwise strips are 0.1 m on every surface (wing 20 + 10,
-    tail 8, fin 6), so the box aspect ratios are 2 to 2.7. The former 8 / 4 / 4 boxes (0.075,
-    0.0875, 0.1 m) met the rule only to 43 / 37 / 32 Hz. Against a 16 / 9 / 10 mesh the GAFs
-    (Frobenius norm per k, both half models) differ by at most 4 % (at k = 3; 0.7 % at
-    k = 0), those of the former mesh by 16 % (1.9 % at k = 0); the rational fits follow the
-    finer data better (Minimum-State with 8 lag states: 1.45 % symmetric, 1.06 %
-    antisymmetric, against 2.12 % and 1.79 % on the former mesh). Not converged: the damping
-    of the slow antisymmetric free-aileron root with the actuator disconnected (k = 0.22,
-    about 1 Hz at 8 m/s; p-k iteration on the tabulated GAFs): stable on the 8 / 4 / 4 mesh,
-    unstable below about 19 m/s on this one and below about 28 m/s on the 16 / 9 / 10 one.
+    Box chords (:data:`CHORD_BOXES`): wing 0.6 m / 36 = 0.0167 m, the aileron hinge at 75 %
+    chord on the 27/36 box edge; horizontal tail 0.35 m / 21 = 0.0167 m; fin 0.4 m / 24 =
+    0.0167 m at the root (0.0125 m at the tip): 1392 boxes on the half model. The spanwise
+    strips are 0.1 m on every surface (wing 20 + 10, tail 8, fin 6), so the boxes' aspect
+    ratio is 6 (8 at the fin tip).
+
+    The doublet-lattice rule of the MSC Nastran Aeroelastic Analysis User's Guide, dx <= 0.08 V
+    / f_max (at least about 12.5 boxes per wavelength), asks at the GAFs' upper end, 40 m/s and
+    60 Hz (k = 2.83 of the tabulated k <= 3), for dx <= 0.053 m; these boxes meet it to 192 Hz
+    at 40 m/s (48 Hz at 10 m/s). The rule is not what sets them: the damping of the slow
+    antisymmetric free-aileron root with the actuator disconnected (k about 0.22; a
+    free-aileron / roll mode, 0.55 Hz at 5 m/s) converges far more slowly than the GAFs. The
+    mesh-convergence study (:mod:`aeroservo.studies.mesh`, ``benchmarks/uav_mesh.py``;
+    chordwise counts 8 / 5 / 5 to 48 / 28 / 32, spanwise ones as here) follows that root by p-k
+    on the tabulated GAFs and extrapolates its crossing speed (the speed above which it is
+    stable) to zero box size: 38.9-39.4 m/s. The mesh is the coarsest of the study whose p-k
+    crossing lies within 10 % of the extrapolated value and whose stability at the scenarios'
+    25 m/s agrees with the converged mesh's (unstable): 35.7 m/s, 8-9 % low, growth rate +0.29
+    1/s at 25 m/s (extrapolated +0.60-0.67: the growth rate converges more slowly than the
+    crossing). The next coarser one, 24 / 14 / 16, crosses at 32.9 m/s (15-16 % low), the
+    former 12 / 7 / 8 (0.05 m boxes, the rule's size) at 19.2 m/s, stable at 25 m/s. The GAFs
+    (antisymmetric, largest Frobenius-norm difference over k from the 48 / 28 / 32 mesh) differ
+    by 0.6 % (12 / 7 / 8: 9.7 %). Refining the spanwise strips matters less: doubling them on
+    the 12 / 7 / 8 mesh moves the crossing from 19.2 to 21.4 m/s, doubling both directions of
+    it gives 33.1 m/s against 32.9 for the chordwise counts alone, so the strips stay at 0.1 m.
 
     ``chord_boxes`` overrides entries of :data:`CHORD_BOXES` (keys ``"wing"``,
     ``"horizontal tail"``, ``"vertical tail"``), e.g. for mesh-convergence studies; the wing's
