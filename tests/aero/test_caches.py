@@ -41,7 +41,8 @@ def _gaf(uav, cache):
 
 
 @pytest.mark.parametrize("kind", sorted(CORRUPTIONS))
-def test_unreadable_aic_entry_is_recomputed_and_replaced(uav, tmp_path, caplog, kind):
+def test_unreadable_aic_entry_is_recomputed_and_replaced(uav_coarse, tmp_path, caplog, kind):
+    uav = uav_coarse  # the cache's machinery: the coarser mesh is enough
     cache = AICCache(tmp_path)
     fresh = _gaf(uav, cache)
     (entry,) = _entries(tmp_path)
@@ -203,10 +204,10 @@ def _same(x, y) -> bool:
 
 
 @pytest.fixture(scope="module")
-def test_plants(uav, uav_test_gafs, uav_test_rfas):
+def test_plants(uav_coarse, uav_test_gafs, uav_test_rfas):
     from aeroservo.ase.plants import AircraftPlants
 
-    return AircraftPlants(aircraft=uav, bases={s: v[0] for s, v in uav_test_rfas.items()},
+    return AircraftPlants(aircraft=uav_coarse, bases={s: v[0] for s, v in uav_test_rfas.items()},
                           gafs=dict(uav_test_gafs), rfas={s: v[1] for s, v in
                                                           uav_test_rfas.items()},
                           k_max=float(max(uav_test_gafs["symmetric"].k)))

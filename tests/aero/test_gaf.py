@@ -17,10 +17,11 @@ from aeroservo.validation.symmetry_identity import half_vs_full_gaf_error
 
 
 @pytest.mark.parametrize("symmetry", ["symmetric", "antisymmetric"])
-def test_half_model_gafs_equal_full_span(uav, tmp_path, symmetry):
+def test_half_model_gafs_equal_full_span(uav_coarse, tmp_path, symmetry):
     """The full-span aircraft (explicit left panels, splines on mirrored nodes, modes expanded
-    by reflection parity) has exactly twice the half model's GAFs."""
-    err = half_vs_full_gaf_error(uav, symmetry, cache=AICCache(tmp_path))
+    by reflection parity) has exactly twice the half model's GAFs (an identity of the
+    machinery: on the coarser mesh; ``aeroservo validate aero`` checks the built-in one)."""
+    err = half_vs_full_gaf_error(uav_coarse, symmetry, cache=AICCache(tmp_path))
     assert err < 1e-8, err
 
 
@@ -54,7 +55,8 @@ def test_steady_lift_slope_of_the_wing(uav, tmp_path):
     assert abs(g.Q[0, 0, 0]) < 1e-10 * abs(g.Q[0, 0, 1])
 
 
-def test_cache_hit_and_errors(uav, tmp_path):
+def test_cache_hit_and_errors(uav_coarse, tmp_path):
+    uav = uav_coarse  # the cache and the checks of the input: the coarser mesh is enough
     model = uav.half("antisymmetric")
     basis = uav.fm_basis("antisymmetric", 8).modal_model()
     cache = AICCache(tmp_path)

@@ -10,7 +10,6 @@ import math
 import numpy as np
 import pytest
 
-from aeroservo.aero.cache import AICCache
 from aeroservo.aero.gaf import (
     DEFAULT_METHOD,
     cached_half_model_aic,
@@ -85,8 +84,8 @@ def uav():
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return AICCache(tmp_path_factory.mktemp("trim_aic"))
+def cache(aic_cache):
+    return aic_cache  # the session's shared AIC cache (the steady AICs are computed once)
 
 
 @pytest.fixture(scope="module")
@@ -443,9 +442,10 @@ def test_uav_by_model_name():
         uav_trim("no-such-model")
 
 
-# values of the UAV trim before the generic aircraft (commit 652a066, ``uav_trim`` at 25 m/s,
-# 1.225 kg/m^3, aileron command -0.5 deg): alpha, stabilizer (rad), and per actuator the
-# region, delta_s, delta_t (rad), actuator and aerodynamic hinge moments (N m)
+# values of the UAV trim computed by the UAV-specific code the generic trim replaced (on the
+# 12 / 7 / 8-box mesh, ``uav_trim`` at 25 m/s, 1.225 kg/m^3, aileron command -0.5 deg): alpha,
+# stabilizer (rad), and per actuator the region, delta_s, delta_t (rad), actuator and
+# aerodynamic hinge moments (N m)
 PINNED = {
     "gap 0.5 deg": dict(
         gap_deg=0.5, alpha=0.06581060506749374, stabilizer=-0.05134152507390373,
@@ -463,11 +463,12 @@ PINNED = {
 
 
 @pytest.mark.parametrize("case", sorted(PINNED))
-def test_uav_trim_pinned(uav, cache, case):
+def test_uav_trim_pinned(uav_coarse, cache, case):
     """The generic trim reproduces the UAV trim of the UAV-specific code (1e-9 relative; the
-    same operations: bit-identical on the machine it was measured on)."""
+    same operations: bit-identical on the machine it was measured on), on the mesh it was
+    measured on (the coarser 12 / 7 / 8 mesh of ``uav_coarse``)."""
     pin = PINNED[case]
-    res = uav_trim(uav, gap_deg=pin["gap_deg"], cache=cache)
+    res = uav_trim(uav_coarse, gap_deg=pin["gap_deg"], cache=cache)
     assert res.alpha == pytest.approx(pin["alpha"], rel=1e-9)
     assert res.controls[STABILIZER] == pytest.approx(pin["stabilizer"], rel=1e-9)
     if pin["differential"] is None:

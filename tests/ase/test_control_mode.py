@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroservo.aero.cache import AICCache
 from aeroservo.aero.gaf import generalized_aero_forces
 from aeroservo.ase import aeroelastic_plant
 from aeroservo.ase.control_mode import (
@@ -32,14 +31,11 @@ def _aileron_nodes(uav) -> tuple[int, ...]:
 
 
 @pytest.fixture(scope="module")
-def aic_cache(tmp_path_factory) -> AICCache:
-    return AICCache(tmp_path_factory.mktemp("aic_control_mode"))
-
-
-@pytest.fixture(scope="module")
-def comparison(uav, aic_cache):
-    # Roger with 4 fixed lags: the same lag roots for both bases' fits (see the test below)
-    return compare_control_mode_direct_force(uav, "antisymmetric", 25.0, STIFFNESS, k=K,
+def comparison(uav_coarse, aic_cache):
+    # Roger with 4 fixed lags: the same lag roots for both bases' fits (see the test below).
+    # The two input formulations compared on the coarser mesh (the session's shared cache
+    # holds its AICs at these k): an identity of the method, not a number of the built-in UAV
+    return compare_control_mode_direct_force(uav_coarse, "antisymmetric", 25.0, STIFFNESS, k=K,
                                              rfa_method=Roger(n_lags=4), cache=aic_cache)
 
 
@@ -88,9 +84,11 @@ def test_modal_inertia_coupling_is_the_mass_product(uav):
                                * (params.semispan - params.aileron_start), rtol=1e-6)
 
 
-def test_control_column_is_the_gaf_of_the_control_mode_shape(uav, aic_cache):
+def test_control_column_is_the_gaf_of_the_control_mode_shape(uav_coarse, aic_cache):
     """Q_hc from the box-level control mode equals the GAF of the structural control mode
-    through the aileron spline: the two sign conventions (trailing edge down) agree."""
+    through the aileron spline: the two sign conventions (trailing edge down) agree (on the
+    coarser mesh)."""
+    uav = uav_coarse
     sym = "antisymmetric"
     model = uav.half(sym, "soft")
     basis = uav.fm_basis(sym).modal_model({ACT: 1e9})

@@ -25,7 +25,8 @@ def _counts(aero):
             for p in aero.panels}
 
 
-def test_refined_aero_keeps_the_hinge_on_a_box_edge(uav):
+def test_refined_aero_keeps_the_hinge_on_a_box_edge(uav_coarse):
+    uav = uav_coarse  # the refinement's rules, on the coarser mesh's counts
     base = _counts(uav.aero)
     assert base == {"wing inboard": (12, 20), "wing outboard": (12, 10),
                     "horizontal tail": (7, 8), "vertical tail": (8, 6)}
@@ -50,7 +51,16 @@ def test_refined_aero_keeps_the_hinge_on_a_box_edge(uav):
         refined_aero(uav.aero, 1.0, -1.0)
 
 
-def test_refined_aero_needs_equal_divisions(uav):
+def test_built_in_mesh_is_the_studys_threefold_chordwise_refinement(uav, uav_coarse):
+    """The built-in mesh is the study's 36 / 21 / 24 row: the coarser mesh's chordwise counts
+    times 3, its spanwise ones kept."""
+    assert _counts(refined_aero(uav_coarse.aero, 3.0, 1.0)) == _counts(uav.aero) == {
+        "wing inboard": (36, 20), "wing outboard": (36, 10), "horizontal tail": (21, 8),
+        "vertical tail": (24, 6)}
+
+
+def test_refined_aero_needs_equal_divisions(uav_coarse):
+    uav = uav_coarse
     import dataclasses
 
     p = dataclasses.replace(uav.aero.panels[2], chord_divisions=(0.0, 0.1, 0.5, 1.0))
@@ -103,29 +113,29 @@ def uav_plants(uav):
     return aircraft_plants(uav)
 
 
-def test_slow_free_aileron_root_on_todays_mesh(uav_plants):
+def test_slow_free_aileron_root_on_the_built_in_mesh(uav_plants):
     # the slow antisymmetric free-aileron root, actuator disconnected (k about 0.22): on the
     # state-space plant (flutter RFA) and by p-k on the tabulated GAFs from the same root.
-    # Regression pins of aeroservo's own output on the 12 / 7 / 8 mesh (measured: state space
-    # +0.00078 1/s at 8 m/s, unstable 6.48-10.31 m/s; p-k +0.0154 1/s at 8 m/s, unstable
-    # from below 5 m/s to 19.18 m/s)
-    speeds = np.arange(5.0, 26.0, 1.0)
+    # Regression pins of aeroservo's own output on the built-in 36 / 21 / 24 mesh (measured:
+    # state space +0.1397 1/s at 8 m/s, unstable from the first speed, 5 m/s, to 35.34 m/s;
+    # p-k +0.1295 1/s at 8 m/s, unstable from 5 m/s to 35.70 m/s)
+    speeds = np.arange(5.0, 41.0, 1.0)
     ss = track_state_space_root(uav_plants, "antisymmetric", "disconnected", speeds, 0.22)
     pk = track_pk_root(uav_plants, "antisymmetric", "disconnected", ss)
-    assert np.all(np.abs(ss.reduced_frequency - 0.225) < 0.015)
+    assert np.all((ss.reduced_frequency > 0.20) & (ss.reduced_frequency < 0.27))
     # the p-k root is the state-space one: same frequency within 1 % at every speed
     np.testing.assert_allclose(pk.frequency_hz, ss.frequency_hz, rtol=0.01)
-    assert ss.growth_at(8.0) == pytest.approx(0.00078, abs=2e-4)
-    assert [d for _, d in ss.crossings] == [1, -1]
-    assert ss.stabilizes_at == pytest.approx(10.31, abs=0.05)
-    assert pk.growth_at(8.0) == pytest.approx(0.0154, abs=5e-4)
-    assert pk.unstable_at_first_speed and pk.stabilizes_at == pytest.approx(19.18, abs=0.05)
+    assert ss.growth_at(8.0) == pytest.approx(0.1397, rel=0.01)
+    assert ss.unstable_at_first_speed and [d for _, d in ss.crossings] == [-1]
+    assert ss.stabilizes_at == pytest.approx(35.34, abs=0.05)
+    assert pk.growth_at(8.0) == pytest.approx(0.1295, rel=0.01)
+    assert pk.unstable_at_first_speed and pk.stabilizes_at == pytest.approx(35.70, abs=0.05)
     # a crossing is a zero of the growth rate (bisected on the plant family)
     v = ss.stabilizes_at
     ev = np.linalg.eigvals(uav_plants.half("antisymmetric", v, "disconnected").A)
     near = ev[np.argmin(np.abs(ev - ss.roots[int(np.argmin(np.abs(ss.speeds - v)))]))]
     assert abs(near.real) < 1e-5
     with pytest.raises(ModelError, match="outside the tracked range"):
-        ss.growth_at(40.0)
+        ss.growth_at(45.0)
     with pytest.raises(ModelError, match="actuator configuration"):
         track_state_space_root(uav_plants, "antisymmetric", "free", speeds, 0.22)
