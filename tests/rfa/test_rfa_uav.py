@@ -85,7 +85,8 @@ def test_uav_roger_four_lags_within_two_percent(uav, uav_full_gafs, sym: str) ->
     g = uav_full_gafs[sym]
     rfa = fit_rfa(g, rfa_methods(uav)["roger"], weights="unit")
     assert rfa.n_states == 4 * g.Q.shape[2]
-    # measured: 0.88 % symmetric, 0.56 % antisymmetric (8/4/4-box mesh: 1.01 %, 0.70 %)
+    # measured: 0.48 % symmetric, 0.42 % antisymmetric (the former 12 / 7 / 8-box mesh: 0.88 %,
+    # 0.56 %; 8/4/4: 1.01 %, 0.70 %)
     assert rfa.error_report(g.Q, g.k).relative_error <= 0.02
     assert np.all(rfa.lag_roots > 0)
 
@@ -100,24 +101,22 @@ def test_uav_minimum_state_eight_states_within_two_percent(uav, uav_full_gafs, s
     assert rfa.n_states <= 8 and np.all(rfa.lag_roots > 0)
     np.testing.assert_allclose(rfa.evaluate(0.0)[0], g.Q[0], rtol=0,
                                atol=1e-10 * np.abs(g.Q[0]).max())
-    # measured: 1.45 % symmetric, 1.06 % antisymmetric (the former 8/4/4-box mesh, coarser
-    # than the doublet-lattice rule at 60 Hz: 2.12 %, 1.79 %)
+    # measured: 0.52 % symmetric, 0.47 % antisymmetric (the former 12 / 7 / 8-box mesh: 1.45 %,
+    # 1.06 %; 8/4/4, coarser than the doublet-lattice rule at 60 Hz: 2.12 %, 1.79 %)
     assert rfa.error_report(g.Q, g.k).relative_error <= 0.02
 
 
 #: measured errors of the 8-state fits with complex lag pairs (p = 0..4), unit weights
-MS_PAIRS_ERRORS = {"symmetric": (0.01447, 0.01318, 0.01302, 0.01293, 0.01336),
-                   "antisymmetric": (0.01057, 0.01035, 0.01011, 0.00987, 0.01061)}
+MS_PAIRS_ERRORS = {"symmetric": (0.00522, 0.00521, 0.00505, 0.00507, 0.00578),
+                   "antisymmetric": (0.00468, 0.00479, 0.00446, 0.00458, 0.00456)}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sym", ["symmetric", "antisymmetric"])
 def test_uav_minimum_state_with_complex_pairs(uav, uav_full_gafs, sym: str) -> None:
     """Two complex lag pairs among the eight states: every pole stable, k = 0 exact, the
-    error below the real-root fit's (measured: 1.30 % symmetric, 1.01 % antisymmetric, against
-    1.45 % and 1.06 % with real roots; the pairs go to the upper magnitude bound at the least
-    admissible damping, i.e. they stand in for terms above the fitted k, like the real
-    roots' cluster)."""
+    error below the real-root fit's (measured: 0.505 % symmetric, 0.446 % antisymmetric,
+    against 0.522 % and 0.468 % with real roots)."""
     from aeroservo.ase.plants import fit_rfa, rfa_methods
     from aeroservo.rfa import MinimumState
 

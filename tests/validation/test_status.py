@@ -21,11 +21,12 @@ UNJUDGED = "no reference"
 
 #: reasons of the known failures (the README's status paragraph repeats them)
 UAV_SLOW_ROOT = (
-    "the slow antisymmetric free-aileron root (0.73 Hz) has a state-space onset at 6.2 m/s "
-    "but no stable-to-unstable crossing in the p-k sweep: p-k has it unstable from the "
-    "first speed, with a damping ratio within 0.003 of the state space's (the "
-    "uav_rfa_vs_pk_damping_difference row); the mode is near neutral over 5-20 m/s and "
-    "not converged with the mesh")
+    "the slow antisymmetric free-aileron root (0.55 Hz at 5 m/s) is unstable from the "
+    "sweep's first speed, 5 m/s, to 35.3 m/s in the state space and to 35.7 m/s by p-k "
+    "(damping ratios 0.0022 apart at 5 m/s, the uav_rfa_vs_pk_damping_difference row): "
+    "the state space reports the instability at its first speed as an onset (not bracketed), "
+    "which p-k, with the mode unstable from that speed too, has no stable-to-unstable "
+    "crossing to pair with")
 
 #: (case, quantity) -> PASS, UNJUDGED or the reason of a known failure
 EXPECTED: dict[tuple[str, str], str] = {

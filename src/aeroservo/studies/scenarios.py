@@ -545,14 +545,15 @@ def lco_speed_sweep(plants, speeds=None, *, gap_deg: float = DEFAULT_GAP_DEG,
     ``amplitude_left_deg``, ``frequency_hz`` (right side), ``events``.
 
     The default speeds are 20-40 m/s, although on the UAV the free-play LCO itself starts at
-    the disconnected-actuator flutter speed (about 10 m/s). On the former 8 / 4 / 4-box mesh the
-    Minimum-State plant's highest modes were spuriously unstable below about 19 m/s
-    (extrapolated aerodynamics beyond k = 3); on the 12 / 7 / 8-box mesh they are not, but with
-    the actuator disconnected an antisymmetric free-aileron / roll mode (k about 0.22, 0.6 Hz
-    at 5 m/s, 2.8 Hz at 23 m/s) is weakly unstable up to about 23 m/s (growth rate at most
-    0.05 1/s, measured on the asymmetric plant), so the lowest speeds of the default sweep
-    carry a slow drift besides the aileron's LCO. Its damping is not converged with the
-    doublet-lattice mesh (README, validation).
+    the disconnected-actuator flutter speed (about 10 m/s). With the actuator disconnected the
+    UAV's slow antisymmetric free-aileron / roll mode (k about 0.22; 0.55 Hz at 5 m/s, 2.9 Hz
+    at 25 m/s) is unstable from 5 m/s to about 35 m/s on the built-in doublet-lattice mesh
+    (growth rate +0.29 1/s at 25 m/s on the antisymmetric plant; about 39 m/s on the converged
+    mesh, README): inside the free-play zone it grows until the ailerons reach the zone's
+    edges, where the actuator's spring takes over; the rows are the cycles that result
+    (measured on the built-in UAV, half-gap 0.5 deg: a settled LCO at every default speed but
+    26 and 40 m/s, irregular there, 0.78-1.10 deg at 4.7-7.1 Hz up to 38 m/s, both sides within
+    0.2 % of each other).
     """
     gap = math.radians(positive_number("gap_deg (free-play half-gap, deg)", gap_deg))
     positive_number("duration (s)", duration)

@@ -22,8 +22,8 @@ PAPER_FLUTTER = {"speed": 10.7, "frequency": 3.16}
 #: structures differ, so agreement closer than this is not expected)
 PAPER_TOLERANCE = 0.15
 ENVELOPE = (10.0, 40.0)
-#: bounds on the agreement of state space and p-k, root by root (measured: speed 0.56 %,
-#: frequency 0.50 %, damping ratio 0.0029)
+#: bounds on the agreement of state space and p-k, root by root (measured on the built-in
+#: mesh: speed 0.37 %, frequency 0.55 %, damping ratio 0.0022)
 BOUND_SPEED = 0.01
 BOUND_FREQUENCY = 0.02
 BOUND_DAMPING = 0.005
