@@ -85,7 +85,11 @@ class HalfModelAIC:
                 raise ModelError(
                     f"HalfModelAIC.{name}: expected shape {(k.size, n, n)}, got {q.shape}"
                 )
-            object.__setattr__(self, name, _frozen(q.astype(np.complex128)))
+            # one private copy (complex128), made read-only: a second copy of matrices that
+            # reach 1 GB on a fine mesh costs seconds each time the AICs are loaded
+            q = np.array(q, dtype=np.complex128, copy=True)
+            q.setflags(write=False)
+            object.__setattr__(self, name, q)
         object.__setattr__(self, "k", _frozen(k))
         object.__setattr__(self, "box_weight", _frozen(np.asarray(self.box_weight, float)))
         object.__setattr__(self, "side", _frozen(np.asarray(self.side)))
