@@ -1,13 +1,15 @@
 """Benchmark: doublet-lattice mesh convergence of the example UAV's slow antisymmetric
 free-aileron root (actuator disconnected) and of its GAFs.
 
-Five meshes, 2/3 to 2 times today's box counts in each direction
-(:func:`aeroservo.studies.mesh.refined_aero`), each with its GAFs, the flutter study's rational
-approximation and the root followed over 5-40 m/s on the state-space plant and by p-k on the
-tabulated GAFs (:func:`aeroservo.studies.mesh.mesh_study`). Printed per mesh: the wing's
-chordwise box size h, the growth rate at 8 and 25 m/s, the speed above which the root is
-stable (crossing), the GAFs' difference from the finest mesh; then the values extrapolated to
-h = 0 (:func:`aeroservo.studies.mesh.extrapolate`, order fitted, the finest three and four
+Five meshes, 2/3 to 2 times the box counts of the base mesh in each direction
+(:func:`aeroservo.studies.mesh.refined_aero`; the base is the 12 / 7 / 8-box mesh the study
+started from, :data:`BASE_CHORD_BOXES`, with the built-in spanwise strips; the built-in mesh
+chosen from the study is its chordwise factor 3, 36 / 21 / 24), each with its GAFs, the flutter
+study's rational approximation and the root followed over 5-40 m/s on the state-space plant and
+by p-k on the tabulated GAFs (:func:`aeroservo.studies.mesh.mesh_study`). Printed per mesh: the
+wing's chordwise box size h, the growth rate at 8 and 25 m/s, the speed above which the root is
+stable (crossing), the GAFs' difference from the finest mesh; then the values extrapolated to h
+= 0 (:func:`aeroservo.studies.mesh.extrapolate`, order fitted, the finest three and four
 meshes) and the effect of the fit's low-k weighting (weight floor of
 :func:`aeroservo.ase.plants.rfa_weights`, 0 = unit weights) on the state-space root. The
 baseline timed in the same run is the p-k tracking of the same root on the tabulated GAFs,
@@ -32,6 +34,8 @@ import numpy as np
 
 from aeroservo.ase.plants import fit_rfa, rfa_methods
 from aeroservo.models import build_uav
+from aeroservo.models.uav import UAVParameters
+from aeroservo.models.uav_aero import uav_aero_model
 from aeroservo.studies.mesh import (
     extrapolate,
     gaf_difference,
@@ -40,6 +44,8 @@ from aeroservo.studies.mesh import (
     track_state_space_root,
 )
 
+#: chordwise boxes (wing, horizontal tail, fin) of the mesh the factors refine
+BASE_CHORD_BOXES = {"wing": 12, "horizontal tail": 7, "vertical tail": 8}
 SCALES = (Fraction(2, 3), Fraction(1), Fraction(4, 3), Fraction(5, 3), Fraction(2))
 #: mesh families: (chordwise factors, spanwise factors)
 FAMILIES = {
@@ -82,7 +88,7 @@ def main() -> None:
         chord = span = tuple(args.scales)
     else:
         chord, span = FAMILIES[args.family]
-    ac = build_uav()
+    ac = dataclasses.replace(build_uav(), aero=uav_aero_model(UAVParameters(), BASE_CHORD_BOXES))
     t0 = time.perf_counter()
     meshes = mesh_study(ac, [float(s) for s in chord], symmetry=SYMMETRY, actuator=ACTUATOR,
                         speeds=SPEEDS, seed_reduced_frequency=SEED_K,
