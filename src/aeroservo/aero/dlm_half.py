@@ -85,10 +85,12 @@ class HalfModelAIC:
                 raise ModelError(
                     f"HalfModelAIC.{name}: expected shape {(k.size, n, n)}, got {q.shape}"
                 )
-            # one private copy (complex128), made read-only: a second copy of matrices that
-            # reach 1 GB on a fine mesh costs seconds each time the AICs are loaded
-            q = np.array(q, dtype=np.complex128, copy=True)
-            q.setflags(write=False)
+            # a private read-only complex128 copy, unless ``q`` already is one (an array that
+            # owns its data and is read-only, e.g. just loaded from the cache): the matrices
+            # reach 1 GB on a fine mesh, and each copy costs seconds
+            if not (q.dtype == np.complex128 and q.base is None and not q.flags.writeable):
+                q = np.array(q, dtype=np.complex128, copy=True)
+                q.setflags(write=False)
             object.__setattr__(self, name, q)
         object.__setattr__(self, "k", _frozen(k))
         object.__setattr__(self, "box_weight", _frozen(np.asarray(self.box_weight, float)))

@@ -148,6 +148,8 @@ def cached_half_model_aic(
     if cache is not None:
         hit = cache.load(key, fields=(*array_fields, "reference_length", "mach"))
         if hit is not None:
+            for f in ("symmetric", "antisymmetric"):  # private arrays: kept without a copy
+                hit[f].setflags(write=False)
             return HalfModelAIC(
                 **{f: hit[f] for f in array_fields},
                 reference_length=float(hit["reference_length"]),

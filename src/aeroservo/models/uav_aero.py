@@ -62,7 +62,7 @@ def uav_aero_model(p, chord_boxes=None) -> AeroModel:
     crossing lies within 10 % of the extrapolated value and whose stability at the scenarios'
     25 m/s agrees with the converged mesh's (unstable): 35.7 m/s, 8-9 % low, growth rate +0.29
     1/s at 25 m/s (extrapolated +0.60-0.67: the growth rate converges more slowly than the
-    crossing). The next coarser one, 24 / 14 / 16, crosses at 32.9 m/s (15-16 % low), the
+    crossing). The next coarser one, 24 / 14 / 16, crosses at 32.9 m/s (15-17 % low), the
     former 12 / 7 / 8 (0.05 m boxes, the rule's size) at 19.2 m/s, stable at 25 m/s. The GAFs
     (antisymmetric, largest Frobenius-norm difference over k from the 48 / 28 / 32 mesh) differ
     by 0.6 % (12 / 7 / 8: 9.7 %). Refining the spanwise strips matters less: doubling them on
