@@ -190,8 +190,8 @@ def test_load_rows_fit_reproduces_the_plants_own_rows(uav_test_rfas):
 
 
 @pytest.fixture(scope="module")
-def uav_plants(uav, uav_test_rfas, uav_test_aic_cache):
-    """Roger (2 lags, TEST_K) plants of the UAV with its wing-root loads."""
+def uav_plants(uav_coarse, uav_test_rfas, aic_cache):
+    """Roger (2 lags, TEST_K) plants of the UAV (the former, coarser mesh, as the test GAFs) with its wing-root loads."""
     from aeroservo.ase.aircraft import node_outputs as sensors
     from aeroservo.ase.aircraft import sensor_accelerations
     from aeroservo.ase.plants import AircraftPlants, aircraft_loads
@@ -199,11 +199,11 @@ def uav_plants(uav, uav_test_rfas, uav_test_aic_cache):
 
     bases = {s: v[0] for s, v in uav_test_rfas.items()}
     rfas = {s: v[1] for s, v in uav_test_rfas.items()}
-    loads = aircraft_loads(uav, bases, rfas, k=TEST_K, cache=uav_test_aic_cache)
-    return AircraftPlants(aircraft=uav, bases=bases, gafs={s: v[2] for s, v in
+    loads = aircraft_loads(uav_coarse, bases, rfas, k=TEST_K, cache=aic_cache)
+    return AircraftPlants(aircraft=uav_coarse, bases=bases, gafs={s: v[2] for s, v in
                                                            uav_test_rfas.items()},
                           rfas=rfas, k_max=max(TEST_K), rfa_kind="roger",
-                          node_outputs=sensors(uav), accelerations=sensor_accelerations(uav),
+                          node_outputs=sensors(uav_coarse), accelerations=sensor_accelerations(uav_coarse),
                           loads=loads)
 
 
@@ -302,7 +302,7 @@ def test_uav_methods_agree_near_the_first_wing_bending(uav_plants):
 
 
 @pytest.mark.slow
-def test_uav_methods_converge_to_each_other_with_modes(uav, uav_test_aic_cache):
+def test_uav_methods_converge_to_each_other_with_modes(uav_coarse, aic_cache):
     """The difference of the two methods' wing-root loads at 2 Hz, 25 m/s (connected
     aileron; inputs: a right hinge moment and the stabilizer), with 10, 17 and 30 modes per
     half model (Roger, 2 lags, TEST_K): measured, hinge moment: shear 18.5 %, 12.0 %, 4.2 %;
@@ -316,14 +316,14 @@ def test_uav_methods_converge_to_each_other_with_modes(uav, uav_test_aic_cache):
 
     diffs = []
     for n in (10, 17, 30):
-        bases = {s: uav.plant_basis(s, n) for s in ("symmetric", "antisymmetric")}
-        gafs = aircraft_gafs(uav, bases=bases, k=TEST_K, cache=uav_test_aic_cache)
+        bases = {s: uav_coarse.plant_basis(s, n) for s in ("symmetric", "antisymmetric")}
+        gafs = aircraft_gafs(uav_coarse, bases=bases, k=TEST_K, cache=aic_cache)
         rfas = {s: Roger(n_lags=2).fit(g.k, g.Q, g.reference_length,
                                        constraints=Constraints(steady=True))
                 for s, g in gafs.items()}
-        loads = aircraft_loads(uav, bases, rfas, k=TEST_K, cache=uav_test_aic_cache)
-        p = AircraftPlants(aircraft=uav, bases=bases, gafs=gafs, rfas=rfas, k_max=2.0,
-                           rfa_kind="roger", node_outputs=sensors(uav), loads=loads)
+        loads = aircraft_loads(uav_coarse, bases, rfas, k=TEST_K, cache=aic_cache)
+        p = AircraftPlants(aircraft=uav_coarse, bases=bases, gafs=gafs, rfas=rfas, k_max=2.0,
+                           rfa_kind="roger", node_outputs=sensors(uav_coarse), loads=loads)
         sys = p.asymmetric(25.0, "connected")
         outs = [f"root_{q}_{m}_right" for m in ("md", "sf") for q in ("shear", "bending",
                                                                        "torsion")]
