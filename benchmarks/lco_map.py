@@ -7,7 +7,7 @@ of beta, alpha and h over the second half; every case is stored, written into th
 and the netCDF file as in a real sweep (the wall time includes starting the workers). The
 baseline is the same cases computed serially in this process without any executor (the
 chunk function itself, on at most 1,000 cases), and every run's map must be bit-identical to
-the first. Targets (issue 15): the 1 -> 2 speed-up printed; dask within 15 % of the pool.
+the first. Targets: the 1 -> 2 speed-up printed; dask within 15 % of the pool.
 
     python benchmarks/lco_map.py [--cases N] [--json]
 

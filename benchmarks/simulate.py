@@ -7,7 +7,7 @@ Three cases, 100 s each with output at 1 kHz:
 * ``uav_asymmetric``: the example UAV's asymmetric plant (Minimum-State aerodynamics, both
   actuators disconnected) at 25 m/s with free play +-0.5 deg on both ailerons (two elements),
   started by an impulsive hinge moment of 0.02 N m s on the right aileron;
-* ``uav_roll_maneuver`` (issue 7): the ``roll-maneuver`` scenario of
+* ``uav_roll_maneuver``: the ``roll-maneuver`` scenario of
   :mod:`aeroservo.studies.scenarios` -- the same plant with third-order actuators,
   reference model and PI roll-rate controller, both free plays shifted by the 1-g trim
   (Eq. 11), a 100 s piecewise-linear pilot roll-rate command.
@@ -16,9 +16,9 @@ Each is run by ``aeroservo.nonlinear.simulate`` (best of three, after a warm-up 
 the compiled kernel) and by ``solve_ivp`` RK45 (rtol 1e-6, atol 1e-9) restarted at every
 switch through terminal events (the baseline); errors of both are measured against solve_ivp
 DOP853 (rtol 1e-11, atol 1e-14, also restarted at every switch) as the max over the outputs
-of max|y - y_ref| divided by the output's amplitude (half its peak-to-peak). Targets (issue
-6): speedup >= 50 with an error >= 100x smaller, and the UAV case in <= 0.1 s on one core;
-(issue 7) the roll maneuver well under 1 s.
+of max|y - y_ref| divided by the output's amplitude (half its peak-to-peak). Targets:
+speedup >= 50 with an error >= 100x smaller, and the UAV case in <= 0.1 s on one core;
+the roll maneuver well under 1 s.
 
     python benchmarks/simulate.py [--json] [--duration S]
 """

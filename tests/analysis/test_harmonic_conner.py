@@ -72,7 +72,7 @@ def test_where_the_first_harmonic_model_jumps(section):
 
 
 @pytest.mark.xfail(strict=True, reason="the first-harmonic jump is at 0.468 U_F, below the "
-                   "0.50-0.58 U_F of issue 15 (simulation: 0.53)")
+                   "0.50-0.58 U_F (simulation: 0.53)")
 def test_one_harmonic_jump_between_0p50_and_0p58(section):
     u_c, _ = secondary_crossing(section, U_F)
     assert 0.50 <= u_c <= 0.58

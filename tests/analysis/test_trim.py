@@ -1,4 +1,4 @@
-"""Modal trim with actuator free play (issue 7 item 1): the UAV in 1-g level flight at 25 m/s,
+"""Modal trim with actuator free play : the UAV in 1-g level flight at 25 m/s,
 a small synthetic aircraft with two actuators of different gaps, and closed-form checks of
 the piecewise-linear equilibrium."""
 

@@ -150,7 +150,7 @@ def test_uav_roll_step_settles_and_python_control_matches_simulate(uav_design):
     assert s.roll_rate[-1] > 0.0
     assert s.settling_time < 5.0 and s.final_error < 0.05
     assert math.sqrt(d.tracking_ise / 10.0) == pytest.approx(s.tracking_rms, rel=1e-3)
-    # python-control's own step response of the linear closed loop against ours (issue 7)
+    # python-control's own step response of the linear closed loop against ours
     t = np.linspace(0.0, 10.0, 2001)
     outs = ["roll_rate", "p_ref", "delta_a_aileron_right", "delta_a_aileron_left",
             "delta_c_aileron_right", "HM_aileron_right"]

@@ -1,6 +1,6 @@
 """The UAV's maneuver scenarios in the frequency domain (studies.harmonic): the loop seen by
 the free-play elements against the state-space loop and its time simulation, and the
-harmonic balance of the scenarios' LCOs against the time simulation (issue 15 acceptance).
+harmonic balance of the scenarios' LCOs against the time simulation (the acceptance).
 
 Compared amplitude (decided before comparing): the *first-harmonic* amplitude of the
 simulated spring deformation delta_s (Fourier integral over the whole cycles that the LCO

@@ -256,7 +256,7 @@ class StepMetrics:
     tolerance : settling band (fraction of the command).
     overshoot : max(p)/amplitude - 1 (fraction).
     final_error : |p(t_end) - amplitude| / |amplitude|.
-    tracking_rms : RMS of (p - p_ref) over the run divided by the amplitude (issue 7).
+    tracking_rms : RMS of (p - p_ref) over the run divided by the amplitude.
     t, roll_rate, p_ref : the time history (s, rad/s).
     """
 

@@ -1,4 +1,4 @@
-"""Dual-input describing functions of the piecewise-linear elements (issue 15, part 1).
+"""Dual-input describing functions of the piecewise-linear elements.
 
 For an element :math:`u = f(s)` (:mod:`aeroservo.nonlinear.elements`) driven by a biased
 sinusoid

@@ -1,5 +1,5 @@
 r"""The linear part of a maneuver scenario in the frequency domain, seen by its free-play
-elements: a :class:`~aeroservo.analysis.harmonic.HarmonicPlant` of an aircraft (issue 15).
+elements: a :class:`~aeroservo.analysis.harmonic.HarmonicPlant` of an aircraft.
 
 A scenario (:mod:`aeroservo.studies.scenarios`) simulates a loop: the asymmetric plant (Eq. 9,
 the roll actuator disconnected, the other actuators connected), the third-order actuators,

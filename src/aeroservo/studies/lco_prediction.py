@@ -1,5 +1,5 @@
 r"""Harmonic-balance prediction of an aircraft's free-play limit cycles for a maneuver scenario:
-at given speeds and as a branch in speed (issue 15; ``aeroservo lco predict MODEL|CASE``).
+at given speeds and as a branch in speed (``aeroservo lco predict MODEL|CASE``).
 
 The linear part at one speed is :func:`~aeroservo.studies.harmonic.scenario_harmonic_plant`
 (the tabulated GAFs, or the rational approximation the time simulation integrates); the

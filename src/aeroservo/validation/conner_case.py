@@ -742,7 +742,7 @@ def conner_case() -> list[ValidationResult]:
                             f"sweep)" for r in low))
         res = upper_bound(CASE, f"rms_{name}_max_error", err, TOL_RMS[name], "-", note=note)
         out.append(dataclasses.replace(res, series=tuple(rows)) if name == "beta" else res)
-    # -- harmonic balance (issue 15): against the simulation, the fold, the jump
+    # -- harmonic balance: against the simulation, the fold, the jump
     out += harmonic_rows(CASE, section, u_f, _range(ref, "lco_fold_ratio_range"),
                          _range(ref, "harmonic_branch_jump_ratio_range"))
     seconds = time.perf_counter() - t_start

@@ -1,4 +1,4 @@
-"""The harmonic-balance rows of the ``conner1997`` validation case (issue 15): the
+"""The harmonic-balance rows of the ``conner1997`` validation case: the
 first-harmonic limit cycles of the section on the exact Theodorsen matrix
 (:mod:`aeroservo.analysis.harmonic`) against the time simulation and the published
 behaviour.
@@ -8,7 +8,7 @@ Quantities
 ``harmonic_frequency_error_max``
     Largest relative difference of the harmonic-balance frequency (harmonics
     1-:data:`HARMONICS`) from the simulated one on
-    the low branch at :data:`COMPARE_SPEEDS` (0.20-0.50 U_F), at most 2 % (issue 15). Each
+    the low branch at :data:`COMPARE_SPEEDS` (0.20-0.50 U_F), at most 2 %. Each
     simulation (:meth:`~aeroservo.models.conner.ConnerSection.simulate`, RFA plant, exact
     event-driven) starts on the harmonic cycle (:meth:`ConnerSection.cycle_state`, the lag
     states included), runs :data:`DURATION` s and is analysed over its second half
@@ -19,7 +19,7 @@ Quantities
     of the balance with harmonics 1-:data:`HARMONICS`,
     :func:`~aeroservo.analysis.harmonic.multi_harmonic_balance`) from the *first
     harmonic* of the simulated flap rotation over the analysed whole cycles
-    (:func:`~aeroservo.nonlinear.lco.first_harmonic`), at most 5 % (issue 15). The choice of
+    (:func:`~aeroservo.nonlinear.lco.first_harmonic`), at most 5 %. The choice of
     the simulated quantity was made before comparing: the first harmonic is what a harmonic
     balance represents. ``harmonic_frequency_error_max`` is that balance's frequency too.
 ``harmonic1_beta_amplitude_error_max``
@@ -43,7 +43,7 @@ Quantities
     1-:data:`FLOQUET_HARMONICS`, RFA plant, seeded at :data:`ASYMMETRIC_START` U/U_F and
     continued upwards by pseudo-arclength, :func:`asymmetric_branch`), past which no stable
     low-frequency cycle is left; against 0.50-0.58 U_F (``harmonic_branch_jump_ratio_range``,
-    issue 15; the simulation's plunge drop is at about 0.53 U_F). The note gives the Floquet
+    the simulation's plunge drop is at about 0.53 U_F). The note gives the Floquet
     multipliers on either side of the fold.
 ``harmonic1_branch_jump_ratio``
     The first-harmonic model's jump: the speed at which the symmetric one-harmonic cycle
@@ -84,14 +84,14 @@ __all__ = ["COMPARE_SPEEDS", "HarmonicComparison", "asymmetric_branch",
            "compare_with_simulation", "harmonic_rows", "high_branch", "low_branch",
            "secondary_crossing", "symmetry_breaking"]
 
-#: speeds (U/U_F) of the comparison with the time simulation (issue 15: 0.20-0.50 U_F)
+#: speeds (U/U_F) of the comparison with the time simulation (0.20-0.50 U_F)
 COMPARE_SPEEDS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
 #: simulated time from the harmonic cycle (s); the second half is analysed
 DURATION = 40.0
 #: harmonics (orders 1..HARMONICS) of the balance compared with the simulation: the first
 #: harmonic of the flap changes by 0.3 % from 5 to 9 (it is 12-14 % off with one)
 HARMONICS = 5
-#: tolerances of issue 15
+#: the acceptance tolerances
 TOL_FREQUENCY = 0.02
 TOL_AMPLITUDE = 0.05
 #: the low branch: its cycle at 0.30 U_F (guess: 4.8 Hz, 1.22 delta) continued within

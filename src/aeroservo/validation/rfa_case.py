@@ -1,7 +1,7 @@
 """Validation case ``rfa``: Theodorsen's function against R. T. Jones' approximation, and the
 fit quality on the example UAV.
 
-UAV acceptance (issue 4), per half model (symmetric: modes and the stabilizer column;
+UAV acceptance, per half model (symmetric: modes and the stabilizer column;
 antisymmetric: modes; both with the aileron hinge-moment row; k = 0 to 3, which covers 60 Hz
 at 40 m/s), for the fits that minimize the reported error (unit weights, k = 0 matched
 exactly): the relative error (Frobenius norm over all terms and k, divided by the data's) of

@@ -1,4 +1,4 @@
-"""Harmonic balance of linear plants closed by piecewise-linear elements (issue 15).
+"""Harmonic balance of linear plants closed by piecewise-linear elements.
 
 - :class:`HarmonicPlant` -- the linear part in the frequency domain, seen by the elements
   (:mod:`aeroservo.analysis.harmonic.plant`); :class:`StateSpaceHarmonicPlant` -- one from a

@@ -46,7 +46,7 @@ Implementations: any disconnected state-space plant
 the aerodynamics); the Conner section on the exact Theodorsen matrix
 (:class:`~aeroservo.models.conner.harmonic.TheodorsenHarmonicPlant`, or
 :meth:`~aeroservo.models.conner.ConnerSection.harmonic_plant`); the aircraft plants
-(issue 15).
+(:class:`~aeroservo.studies.harmonic.LoopHarmonicPlant`).
 """
 
 from __future__ import annotations
