@@ -191,7 +191,8 @@ def test_load_rows_fit_reproduces_the_plants_own_rows(uav_test_rfas):
 
 @pytest.fixture(scope="module")
 def uav_plants(uav_coarse, uav_test_rfas, aic_cache):
-    """Roger (2 lags, TEST_K) plants of the UAV (the former, coarser mesh, as the test GAFs) with its wing-root loads."""
+    """Roger (2 lags, TEST_K) plants of the UAV (the former, coarser mesh, as the test
+    GAFs) with its wing-root loads."""
     from aeroservo.ase.aircraft import node_outputs as sensors
     from aeroservo.ase.aircraft import sensor_accelerations
     from aeroservo.ase.plants import AircraftPlants, aircraft_loads
@@ -203,7 +204,8 @@ def uav_plants(uav_coarse, uav_test_rfas, aic_cache):
     return AircraftPlants(aircraft=uav_coarse, bases=bases, gafs={s: v[2] for s, v in
                                                            uav_test_rfas.items()},
                           rfas=rfas, k_max=max(TEST_K), rfa_kind="roger",
-                          node_outputs=sensors(uav_coarse), accelerations=sensor_accelerations(uav_coarse),
+                          node_outputs=sensors(uav_coarse),
+                          accelerations=sensor_accelerations(uav_coarse),
                           loads=loads)
 
 
