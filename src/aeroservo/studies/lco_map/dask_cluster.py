@@ -74,9 +74,15 @@ class DaskCluster:
         cluster = None
         try:
             if self.address is None:
-                cluster = LocalCluster(n_workers=self.local_workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None,
-                                       silence_logs=logging.ERROR)
+                import dask
+
+                # the workers' statistical profiler samples every task's stack every 10 ms:
+                # pure overhead for these CPU-bound chunks (the nannies pass the config on)
+                with dask.config.set({"distributed.worker.profile.enabled": False}):
+                    cluster = LocalCluster(n_workers=self.local_workers,
+                                           threads_per_worker=1, processes=True,
+                                           dashboard_address=None,
+                                           silence_logs=logging.ERROR)
                 client = Client(cluster, timeout=self.timeout)
             else:
                 try:
