@@ -50,14 +50,16 @@ def _rel(a, b):
 def test_rational_aerodynamics_in_the_frequency_domain_is_the_state_space_plant(plants, sym):
     """Eq. (6) evaluated in the frequency domain with the RFA at p = ik is
     C (i w I - A)^-1 B + D of the state-space plant: every output (modes, rates, hinge
-    rotations, sensors, hinge moments), with the derivative in omega."""
+    rotations, sensors, hinge moments), with the derivative in omega. Rounding only: the two
+    evaluations differ by 4.3e-8 relative on the built-in 36 / 21 / 24 mesh's Minimum-State
+    plant (at 0.7 rad/s; below 1e-8 on the former 12 / 7 / 8 mesh), hence 1e-7."""
     fr = gaf_plant(plants.bases[sym], plants.rfas[sym], **_half_kwargs(plants, sym))
     ss = state_space_response(plants.half(sym, V)).select(
         inputs=[u for u in fr.inputs if u.startswith("M_")], outputs=fr.outputs)
     n_m = len(ss.inputs)
     for w in (0.7, 2 * np.pi * 4.6, 150.0):
-        assert _rel(fr.response(w)[:, :n_m], ss.response(w)) < 1e-8
-        assert _rel(fr.derivative(w)[:, :n_m], ss.derivative(w)) < 1e-8
+        assert _rel(fr.response(w)[:, :n_m], ss.response(w)) < 1e-7
+        assert _rel(fr.derivative(w)[:, :n_m], ss.derivative(w)) < 1e-7
 
 
 @pytest.mark.parametrize("sym", SYMS)
