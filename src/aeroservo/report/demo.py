@@ -281,6 +281,35 @@ def _stage_scenarios(res: DemoResult) -> None:
             data=(res.lco_sweep, i["gap_deg"], None if fl is None else fl[0], i["model"]))
 
 
+#: harmonics of the multi-harmonic balance of the demo's harmonic-balance stage
+HARMONICS = 5
+
+
+def _stage_harmonic(res: DemoResult) -> None:
+    """The limit cycles of the periodic scenarios (a constant command: the open-loop step and
+    the roll step with free play) by harmonic balance at the demo's speed, beside their time
+    simulations: one harmonic and harmonics 1..:data:`HARMONICS`, on the rational
+    approximation the simulation integrates and on the tabulated GAFs
+    (:func:`~aeroservo.studies.lco_prediction.predict_aircraft_lco`, started without the
+    simulation). A case without a cycle is a row with its message."""
+    from aeroservo.studies.harmonic import RationalAero, TabulatedAero
+    from aeroservo.studies.lco_prediction import PERIODIC_SCENARIOS, predict_aircraft_lco
+
+    speed = res.inputs["speed"]
+    for name in PERIODIC_SCENARIOS:
+        if name not in res.scenarios:
+            continue
+        for label, aero in (("rational", RationalAero()), ("tabulated", TabulatedAero())):
+            row = {"scenario": name, "aerodynamics": label}
+            try:
+                p = predict_aircraft_lco(name, lambda _v: res.study, speeds=[speed], aero=aero,
+                                         harmonics=HARMONICS, model=res.inputs["model"])
+                row.update(p.as_dict())
+            except ModelError as exc:
+                row["error"] = str(exc)
+            res.harmonic.append(row)
+
+
 def _stage_files(res: DemoResult) -> None:
     from aeroservo.io.results import build_dataset, write_dataset
     from aeroservo.report.html import render_report, write_text_atomic
@@ -346,6 +375,7 @@ def run_demo(out_dir: str | Path = "aeroservo-demo", *, speed: float = 25.0,
         "flutter": lambda: _stage_flutter(res, aircraft, holder),
         "trim": lambda: _stage_trim(res, holder),
         "scenarios": lambda: _stage_scenarios(res),
+        "harmonic": lambda: _stage_harmonic(res),
         "pk": lambda: setattr(res, "pk_cases", holder.pop("pk").result()),
         "files": lambda: _stage_files(res),
     }

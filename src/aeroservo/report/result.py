@@ -18,6 +18,7 @@ STAGES = (
     ("flutter", "flutter of every configuration"),
     ("trim", "trim and controller design"),
     ("scenarios", "maneuver scenarios"),
+    ("harmonic", "harmonic-balance LCO prediction"),
     ("pk", "p-k check of the flutter speeds"),
     ("files", "results file and report"),
 )
@@ -42,6 +43,8 @@ class DemoResult:
     study: Any = None  #: UAVStudy (trim, PI design)
     scenarios: dict = field(default_factory=dict)  #: name -> ScenarioResult
     lco_sweep: list = field(default_factory=list)  #: rows of lco_speed_sweep
+    #: harmonic-balance cycles of the periodic scenarios (rows, see report.demo)
+    harmonic: list = field(default_factory=list)
     figures: dict = field(default_factory=dict)  #: stage -> [(caption, path)]
     seconds: dict = field(default_factory=dict)  #: stage -> wall time, s
     report_path: Path | None = None
