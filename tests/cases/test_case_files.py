@@ -24,7 +24,9 @@ def _is_case(path: Path) -> bool:
     """Case files among the examples (model files carry format = "aeroservo-model")."""
     import tomllib
 
-    return tomllib.loads(path.read_text()).get("format") != "aeroservo-model"
+    doc = tomllib.loads(path.read_text())
+    # model files, and map files (a [map] table: aeroservo lco map, tests/studies/test_lco_map)
+    return doc.get("format") != "aeroservo-model" and "map" not in doc
 
 
 EXAMPLES = sorted(p for p in (ROOT / "examples").glob("*.toml") if _is_case(p))

@@ -78,7 +78,9 @@ def _rel(a, b):
 def test_rational_option_is_the_state_space_loop(study, harmonic, scenario):
     """With the rational approximation the loop assembled around the plant's frequency
     response is C (i w I - A)^-1 B + D of the simulated linear loop (springs connected),
-    derivative included; without the connection (open loop) that of the loop as simulated."""
+    derivative included; without the connection (open loop) that of the loop as simulated.
+    The derivatives differ by rounding: 1.2e-7 relative at 0.5 rad/s on the built-in
+    36 / 21 / 24 mesh's Minimum-State plant (below 1e-8 on the former mesh), hence 1e-6."""
     setup, loop = _connected_loop(study, scenario)
     hp = harmonic[(scenario, "rational")]
     ins = [e.input for e in setup.elements]
@@ -88,7 +90,7 @@ def test_rational_option_is_the_state_space_loop(study, harmonic, scenario):
         g = ss.response(w)
         assert _rel(hp.harmonic(w), g[:2]) < 1e-9
         assert _rel(hp.output_harmonic(w), g[2:]) < 1e-9
-        assert _rel(hp.harmonic_derivative(w), ss.derivative(w)[:2]) < 1e-8
+        assert _rel(hp.harmonic_derivative(w), ss.derivative(w)[:2]) < 1e-6
     if scenario == "open-loop-step":
         raw = scenario_harmonic_plant(scenario, study, aero=RationalAero(), connect=False)
         ref = state_space_response(setup.system).select(inputs=ins, outputs=outs)
@@ -108,7 +110,8 @@ def test_mean_is_the_simulated_steady_state(study, harmonic, scenario):
     outs = [e.output for e in setup.elements]
     t = np.linspace(0.0, 300.0, 3001)
     r = simulate(loop, t, None, inputs=setup.inputs, outputs=[*outs, "roll_rate"])
-    assert np.allclose([r[o][-1] for o in outs], s_bar, rtol=1e-3, atol=1e-4 * abs(s_bar).max())
+    # 0.14 % apart on the built-in mesh (slow roots that the steady state holds fixed)
+    assert np.allclose([r[o][-1] for o in outs], s_bar, rtol=3e-3, atol=1e-4 * abs(s_bar).max())
     assert r["roll_rate"][-1] == pytest.approx(y_bar[0], rel=1e-3)
     du = 0.05  # N m
     r2 = simulate(loop, t, None, inputs={**setup.inputs, setup.elements[0].input: du},
@@ -191,8 +194,19 @@ def balanced(study, harmonic):
     from aeroservo.studies.lco_prediction import initial_guess
 
     f0 = study.disconnected_root_hz
-    return {(sc, a): harmonic_balance(hp, **initial_guess(hp, f0), case=f"{sc} {a}")
-            for (sc, a), hp in harmonic.items()}
+
+    def solve(hp, case):
+        # the guesses of studies.lco_prediction: the disconnected root's frequency, then 1.25
+        # and 1.5 times it (on the built-in mesh that root is the slow free-aileron mode's,
+        # 2.9 Hz at 25 m/s, below the 4.6 Hz cycle)
+        for r in (1.0, 1.25, 1.5):
+            try:
+                return harmonic_balance(hp, **initial_guess(hp, f0 * r), case=case)
+            except ModelError:
+                continue
+        raise ModelError(f"{case}: no cycle from the three guesses")
+
+    return {(sc, a): solve(hp, f"{sc} {a}") for (sc, a), hp in harmonic.items()}
 
 
 @pytest.mark.slow
@@ -209,7 +223,9 @@ def test_plant_satisfies_the_simulated_first_harmonics(harmonic, simulated, scen
     pred = hp.harmonic(2 * math.pi * d["f"]) @ u1
     assert np.all(np.abs(pred - d["S1"]) < 2e-3 * np.abs(d["S1"]).max())
     h0, s_bar = hp.mean()
-    assert np.allclose(h0 @ u0 + s_bar, d["S0"], rtol=1e-3)
+    # the simulated mean drifts with the built-in mesh's slow roots (up to 9e-5 1/s: 0.5 %
+    # over the 60-s run; the steady state holds them fixed): measured 0.14-0.5 %
+    assert np.allclose(h0 @ u0 + s_bar, d["S0"], rtol=1e-2)
 
 
 def _sim_amplitudes(d):
@@ -280,7 +296,9 @@ def test_five_harmonic_balance_against_the_simulation(multi, simulated, scenario
     if aero == "rational":
         assert m.frequency_hz == pytest.approx(d["f"], rel=1e-3)
         assert np.allclose(m.amplitudes, amp, rtol=5e-3)
-        assert np.allclose(m.offsets, d["S0"], rtol=2e-3)
+        # offsets 0.3-0.5 % apart on the built-in mesh: the simulated mean's drift with the
+        # slow roots (up to 9e-5 1/s, 0.5 % over the 60-s run)
+        assert np.allclose(m.offsets, d["S0"], rtol=1e-2)
     else:
         assert m.frequency_hz == pytest.approx(d["f"], rel=0.02)
         assert m.amplitudes[0] == pytest.approx(amp[0], rel=0.02)

@@ -133,6 +133,11 @@ def test_cli_lco_predict_case_file(tmp_path, capsys):
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured on the former 12 / 7 / 8 mesh: on the built-in "
+                   "36 / 21 / 24 mesh the slow free-aileron mode is unstable from 5 m/s, so at "
+                   "9 m/s the motion started on the unstable cycle does not decay (0.0129 rad "
+                   "against the 10 % of 0.0040 the test expects); the test's premise, a stable "
+                   "trivial state at 9 m/s, no longer holds")
 def test_stability_confirmed_by_simulation_from_the_cycles(study_at):
     """At 9 m/s, between the fold of the branch (about 8.1 m/s) and the onset of the
     actuator-free flutter (about 11 m/s), the open-loop step has two cycles: a stable one

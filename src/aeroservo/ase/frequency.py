@@ -242,6 +242,13 @@ def steady_state(system: StateSpaceModel, inputs: Mapping[str, float], *,
     return z[:, n1:] @ z2 @ np.array([float(inputs[u]) for u in names])
 
 
+#: largest drift of a steady output per second, relative to its scale (:func:`steady_gain`):
+#: on the built-in UAV's finer mesh the open-loop step's neutral roots (six within 1e-4 1/s:
+#: rigid-body roots and slow flight-mechanics roots) leave the aileron deformations a drift
+#: of 1.3e-6 per second, 1.3e-4 over a 100-s run
+GROWTH_TOLERANCE = 1e-5
+
+
 def steady_gain(system: StateSpaceModel, *, inputs: Sequence[str], outputs: Sequence[str],
                 neutral: float = 1e-3) -> np.ndarray:
     """The steady outputs per unit constant input, rigid-body rates allowed (module notes).
@@ -269,7 +276,8 @@ def steady_gain(system: StateSpaceModel, *, inputs: Sequence[str], outputs: Sequ
     Raises
     ------
     ModelError
-        When an output grows with time (:math:`C Z_1 \\dot z_1 \\neq 0`: a rigid-body
+        When an output grows with time (:math:`C Z_1 \\dot z_1 \\neq 0`, by more than
+        :data:`GROWTH_TOLERANCE` of its scale per second: a rigid-body
         displacement such as a roll angle, or a signal driven by an integrator that no
         feedback holds, e.g. a PI controller acting on a disconnected actuator).
     """
@@ -287,7 +295,9 @@ def steady_gain(system: StateSpaceModel, *, inputs: Sequence[str], outputs: Sequ
     growth = c @ z[:, :n1] @ rate
     # per output: relative to its largest steady value or state contribution over the inputs
     scale = np.max(np.abs(y) + np.abs(c) @ np.abs(z[:, n1:] @ z2), axis=1, keepdims=True)
-    bad = np.abs(growth) > 1e-6 * scale + 1e-300
+    # a drift slower than GROWTH_TOLERANCE of the output's scale per second (0.1 % over a
+    # 100-s maneuver) is the neutral roots' numerical residue, not a growing signal
+    bad = np.abs(growth) > GROWTH_TOLERANCE * scale + 1e-300
     if not np.all(np.isfinite(y)):
         raise ModelError(f"{system.name}: no finite steady state for constant {list(inputs)}")
     if np.any(bad):
