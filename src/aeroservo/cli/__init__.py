@@ -15,6 +15,40 @@ group) with :mod:`~aeroservo.cli.lco_predict` (``lco predict``) and
 command that works on an aircraft takes MODEL as a built-in name or a model-file path.
 """
 
+import os as _os
+import signal as _signal
+import sys as _sys
+
+#: this import is the command starting (the console script, python -m aeroservo.cli), not a
+#: program importing the package
+_COMMAND = _sys.argv[:1] == ["-m"] or _os.path.basename(_sys.argv[0] if _sys.argv else "") \
+    == "aeroservo"
+#: SIGINTs received while the commands load: Python drops a KeyboardInterrupt raised inside
+#: some import-machinery callbacks ("Exception ignored in ... _get_module_lock"), which left
+#: the command running; the flag keeps such an interrupt
+_interrupts: list[int] = []
+
+
+def _note_interrupt(signum, frame):
+    _interrupts.append(signum)
+    raise KeyboardInterrupt
+
+
+_unraisable = _sys.unraisablehook
+
+
+def _quiet_interrupt(unraisable) -> None:
+    # the dropped interrupt: noted (above), not printed as "Exception ignored"
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        _interrupts.append(int(_signal.SIGINT))
+        return
+    _unraisable(unraisable)
+
+
+_noting = _COMMAND and _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler
+if _noting:
+    _signal.signal(_signal.SIGINT, _note_interrupt)
+    _sys.unraisablehook = _quiet_interrupt
 try:
     # isort: off
     # each module registers its commands on the app, in the order of ``aeroservo --help``
@@ -34,14 +68,18 @@ try:
     # isort: on
     from aeroservo.cli.app import EXIT_INPUT_ERROR, app, main, run
     from aeroservo.cli.app import _interrupt_hook as _interrupt_hook
+    if _noting:
+        _signal.signal(_signal.SIGINT, _signal.default_int_handler)
+        _sys.unraisablehook = _unraisable
+    if _interrupts:  # an interrupt that an import swallowed
+        raise KeyboardInterrupt
 except KeyboardInterrupt:  # Ctrl-C while the commands load (numpy, scipy): one line, 130
     import os
     import sys
 
     # only when this import is the command starting (the console script, python -m
     # aeroservo.cli); an importing program gets its KeyboardInterrupt
-    if sys.argv[:1] != ["-m"] and os.path.basename(sys.argv[0] if sys.argv else "") \
-            != "aeroservo":
+    if not _COMMAND:
         raise
     print("interrupted", file=sys.stderr, flush=True)
     os._exit(130)  # see aeroservo.cli.app.exit_interrupted
