@@ -46,7 +46,7 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 from aeroservo._checks import real_number
 from aeroservo.aero.gaf import GAF
 from aeroservo.ase.frequency import FrequencyModel
-from aeroservo.ase.plant import NodeOutput, dynamic_pressure, modal_damping
+from aeroservo.ase.plant import NodeOutput, actuator_signals, dynamic_pressure, modal_damping
 from aeroservo.errors import ModelError
 from aeroservo.rfa import RFA
 from aeroservo.structure.modes import ModalBasis
@@ -217,15 +217,7 @@ def gaf_plant(
     rows = np.array([basis.spring(s).row for s in actuators]).reshape(len(actuators), n)
     n_act = rows.shape[0]
     m = n_act + n_c
-    if actuator_labels is None:
-        in_names = [f"M_{s}" for s in actuators]
-        rot_names = [f"delta_{s}" for s in actuators]
-    else:
-        if len(actuator_labels) != len(actuators):
-            raise ModelError(f"{name}: {len(actuator_labels)} actuator labels for "
-                             f"{len(actuators)} actuators")
-        in_names = [f"M_{s}" for s in actuator_labels]
-        rot_names = [f"delta_a_{s}" for s in actuator_labels]
+    in_names, rot_names = actuator_signals(actuators, actuator_labels, name)
     extra = n_rows - n
     hm_names = [str(i + 1) for i in range(extra)] if hinge_moment_names is None else list(
         hinge_moment_names)

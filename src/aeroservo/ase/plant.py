@@ -96,6 +96,20 @@ def dynamic_pressure(density: float, velocity: float) -> float:
     return finite_result(f"dynamic pressure of {density!r} kg/m^3 at {velocity!r} m/s", q)
 
 
+def actuator_signals(actuators: Sequence[str], actuator_labels: Sequence[str] | None,
+                     name: str) -> tuple[list[str], list[str]]:
+    """The hinge-moment inputs and hinge-rotation outputs of Eq. (6)'s actuators:
+    ``M_<spring>`` / ``delta_<spring>``, or with ``actuator_labels`` (one per actuator)
+    ``M_<label>`` / ``delta_a_<label>``; ModelError (naming the plant ``name``) when the
+    counts differ."""
+    if actuator_labels is None:
+        return [f"M_{s}" for s in actuators], [f"delta_{s}" for s in actuators]
+    if len(actuator_labels) != len(actuators):
+        raise ModelError(f"{name}: {len(actuator_labels)} actuator labels for "
+                         f"{len(actuators)} actuators")
+    return ([f"M_{s}" for s in actuator_labels], [f"delta_a_{s}" for s in actuator_labels])
+
+
 def modal_damping(basis: ModalBasis, damping: float | Sequence[float] = 0.0,
                   Bhh: np.ndarray | None = None, *, name: str = "plant") -> np.ndarray:
     """The generalized damping matrix of a modal basis (N s/m per unit modal coordinate):
@@ -237,15 +251,7 @@ def aeroelastic_plant(
                              f"got shape {m_hc.shape}")
         # M xi'' + ... = q Q xi + q Q_hc c - M_hc c''
         b[n : 2 * n, n_act + 2 * n_c + list(control_inputs).index(c_name)] -= minv @ m_hc
-    if actuator_labels is None:
-        in_names = [f"M_{s}" for s in actuators]
-        out_names = [f"delta_{s}" for s in actuators]
-    else:
-        if len(actuator_labels) != len(actuators):
-            raise ModelError(f"{name}: {len(actuator_labels)} actuator labels for "
-                             f"{len(actuators)} actuators")
-        in_names = [f"M_{s}" for s in actuator_labels]
-        out_names = [f"delta_a_{s}" for s in actuator_labels]
+    in_names, out_names = actuator_signals(actuators, actuator_labels, name)
     inputs = list(in_names)
     inputs += list(control_inputs)
     inputs += [f"{c}_rate" for c in control_inputs]
