@@ -5,6 +5,7 @@ record, and the files read back by plain xarray."""
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import os
@@ -12,6 +13,8 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -19,7 +22,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from aeroservo.errors import ModelError
-from aeroservo.studies.lco_map import DaskCluster, ProcessPool, read_map, run_map
+from aeroservo.studies.lco_map import (
+    DaskCluster,
+    ProcessPool,
+    SimulationEngine,
+    read_map,
+    run_map,
+)
 from aeroservo.studies.lco_map.axes import axis_values
 from aeroservo.studies.lco_map.grid import cases, chunks
 
@@ -244,11 +253,33 @@ def test_killed_dask_worker_rerun_identical(long_map, tmp_path):
     _same_as_direct(m.dataset, spec, direct)
 
 
+@dataclass(frozen=True)
+class Gated(SimulationEngine):
+    """The time-simulation engine whose cases from speed ratio ``held_from`` on wait (at most
+    ``wait_s``) for the file ``gate``: an interrupt then lands while those are still to do,
+    however loaded the machine (a picklable engine the spawned workers import from here)."""
+
+    gate: str = ""
+    held_from: float = math.inf
+    wait_s: float = 120.0
+
+    def run(self, target, point, signals):
+        if point["speed_ratio"] >= self.held_from:
+            end = time.monotonic() + self.wait_s
+            while not os.path.exists(self.gate) and time.monotonic() < end:
+                time.sleep(0.05)
+        return super().run(target, point, signals)
+
+
 def test_interrupt_then_resume_identical(long_map, tmp_path):
     """A KeyboardInterrupt after three chunks stops the pool; the cases finished by then (the
-    three, and any the worker stored meanwhile) are in the store, no netCDF is written, and
-    --resume computes only the others and gives the identical map."""
+    three, and the fourth if the worker finished it meanwhile; the last four are held at a
+    gate) are in the store, no netCDF is written, and --resume computes only the others and
+    gives the identical map."""
     spec, direct = long_map
+    gate = tmp_path / "gate"
+    held = dataclasses.replace(spec, engines=(Gated(**dataclasses.asdict(spec.engines[0]),
+                                                    gate=str(gate), held_from=0.45),))
     seen = []
 
     def progress(p):
@@ -257,11 +288,12 @@ def test_interrupt_then_resume_identical(long_map, tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_map(spec, tmp_path / "out", executor=ProcessPool(1), chunk=1, progress=progress)
+        run_map(held, tmp_path / "out", executor=ProcessPool(1), chunk=1, progress=progress)
     assert not (tmp_path / "out" / "map.nc").exists()
     stored = len(list((tmp_path / "out" / "cases").glob("*.npz")))
-    assert 3 <= stored < 8
-    m = run_map(spec, tmp_path / "out", executor=ProcessPool(1), resume=True)
+    assert 3 <= stored <= 4
+    gate.touch()
+    m = run_map(held, tmp_path / "out", executor=ProcessPool(1), resume=True)
     assert m.reused == stored and m.computed == 8 - stored
     _same_as_direct(m.dataset, spec, direct)
 

@@ -121,3 +121,6 @@ def lco_map_command(
               f"worker(s), {doc['seconds']:.1f} s")
     con.print(f"map in {doc['files']['netcdf']} (zarr: {doc['files']['zarr']}; case store: "
               f"{doc['files']['store']})" + (f"; plot {plot}" if plot else ""))
+    if doc["failed"]:
+        con.print(f"[yellow]{doc['failed']} case(s) failed[/] (case_status = error in the map; "
+                  f"their messages in {doc['files']['errors']}; --resume tries them again)")

@@ -12,7 +12,7 @@ from aeroservo.aero.cache import content_hash, source_fingerprint
 __all__ = ["KEY_VERSION", "Case", "Chunk", "case_key", "cases", "chunks"]
 
 #: bump when the meaning of a stored case record changes
-KEY_VERSION = "lco-map-case-1"
+KEY_VERSION = "lco-map-case-2"  # 2: every record has its case_status
 
 
 @dataclass(frozen=True)

@@ -5,12 +5,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LCO_STATUSES", "PENDING", "SIMULATION_STATUSES", "Quantity", "status_code"]
+__all__ = ["CASE_STATUS", "CASE_STATUSES", "LCO_STATUSES", "PENDING", "SIMULATION_STATUSES",
+           "Quantity", "status_code"]
 
 #: statuses of :func:`aeroservo.nonlinear.lco.analyze_lco`, in code order (0, 1, ...)
 LCO_STATUSES = ("lco", "decaying", "growing", "steady", "diverged", "irregular")
 #: statuses of :class:`aeroservo.nonlinear.SimulationResult`, in code order
 SIMULATION_STATUSES = ("ok", "diverged", "max_events")
+#: how a case of a map ended: its engines ran ("ok"), or one raised an exception ("error":
+#: every other quantity of the case is then NaN / PENDING, the message is in the map's
+#: ``errors.json``)
+CASE_STATUSES = ("ok", "error")
 #: the code of a case not computed yet (in the zarr store while a sweep runs)
 PENDING = -1
 
@@ -47,3 +52,8 @@ class Quantity:
     def fill(self) -> float | int:
         """The value of a case not computed yet."""
         return float("nan") if self.dtype == "float64" else PENDING
+
+
+#: the quantity every map records first, whatever its engines (:data:`CASE_STATUSES`)
+CASE_STATUS = Quantity("case_status", "", "int8", "how the case ended: ok, or error (an "
+                       "exception in an engine; its message is in errors.json)", CASE_STATUSES)

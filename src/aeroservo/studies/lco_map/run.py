@@ -9,11 +9,20 @@ Output directory ``out``::
     out/cases/<key>.npz   one record per finished case (the resume store)
     out/map.zarr          the map while it runs (pending cases NaN / -1)
     out/map.nc            the finished map (netCDF3), written once every case is done
+    out/errors.json       the cases whose engine raised (index, point, key, message); an
+                          empty list when none did
+
+A case that raises is a record with ``case_status`` "error" (:mod:`~aeroservo.studies.
+lco_map.tasks`): the map goes on and finishes, the case is not stored (``--resume`` tries it
+again) and :attr:`LCOMap.failed` counts it. When the first :data:`FAIL_FAST` computed cases
+all fail, the cause is not the cases but the set-up: the map stops with the first message
+(every stored case is kept).
 """
 
 from __future__ import annotations
 
 import functools
+import json
 import logging
 import math
 import time
@@ -24,11 +33,11 @@ from typing import Any
 
 from aeroservo.errors import ModelError
 from aeroservo.studies.lco_map.dataset import ZarrMap, map_dataset, write_netcdf
-from aeroservo.studies.lco_map.grid import Chunk, cases, chunks
+from aeroservo.studies.lco_map.grid import Case, Chunk, cases, chunks
 from aeroservo.studies.lco_map.pool import ProcessPool
 from aeroservo.studies.lco_map.spec import MapSpec
 from aeroservo.studies.lco_map.store import CaseStore
-from aeroservo.studies.lco_map.tasks import MapJob, run_chunk
+from aeroservo.studies.lco_map.tasks import ERROR_KEY, MapJob, run_chunk
 
 __all__ = ["LCOMap", "MapProgress", "chunk_size", "run_map"]
 
@@ -38,6 +47,8 @@ log = logging.getLogger(__name__)
 MAX_CHUNK = 100
 #: chunks per worker aimed at (load balance against the per-task overhead)
 CHUNKS_PER_WORKER = 16
+#: a map whose first this many computed cases all raised stops (module notes)
+FAIL_FAST = 10
 
 
 @dataclass(frozen=True)
@@ -61,6 +72,8 @@ class LCOMap:
     dataset : the map (xarray.Dataset; dims = the axes).
     directory : the output directory; ``zarr``, ``netcdf`` and ``store`` its parts.
     computed, reused : cases computed by this run and taken from the store.
+    failed : computed cases whose engine raised (``case_status`` "error"; listed with their
+        messages in ``errors``, the file ``errors.json``).
     seconds : wall time of the run.
     executor : what ran it (engine name, workers).
     """
@@ -75,6 +88,8 @@ class LCOMap:
     reused: int
     seconds: float
     executor: dict
+    failed: int = 0
+    errors: Path | None = None
 
     def summary(self) -> dict:
         ds = self.dataset
@@ -83,10 +98,11 @@ class LCOMap:
                 "axes": {a.name: {"unit": a.rule.unit, "values": list(a.values)}
                          for a in self.spec.axes},
                 "signals": list(self.spec.signals), "cases": self.spec.n_cases,
-                "computed": self.computed, "reused": self.reused, "lco_cases": n_lco,
-                "seconds": self.seconds, "executor": self.executor,
+                "computed": self.computed, "reused": self.reused, "failed": self.failed,
+                "lco_cases": n_lco, "seconds": self.seconds, "executor": self.executor,
                 "files": {"netcdf": str(self.netcdf), "zarr": str(self.zarr),
-                          "store": str(self.store)}}
+                          "store": str(self.store),
+                          "errors": None if self.errors is None else str(self.errors)}}
 
 
 def chunk_size(n_cases: int, row: int, workers: int) -> int:
@@ -160,11 +176,24 @@ def run_map(spec: MapSpec, out_dir: str | Path, *, executor: Any = None,
         shared = session.shared_filesystem
         fn = functools.partial(run_chunk, MapJob.of(spec, store if shared else None))
 
+        failures: list[tuple[Case, str]] = []
+        computed = 0
+
         def finished(i: int, result: tuple[int, list[dict]]) -> None:
-            nonlocal done
+            nonlocal done, computed
             pid, recs = result
             for c, rec in zip(missing[i], recs, strict=True):
-                if not shared:
+                computed += 1
+                if ERROR_KEY in rec:
+                    failures.append((c, rec[ERROR_KEY]))
+                    if len(failures) == 1:
+                        log.warning("aeroservo: case %s failed (%s); the map goes on, see "
+                                    "errors.json", _point_text(c), rec[ERROR_KEY])
+                    if computed == len(failures) == FAIL_FAST:
+                        raise ModelError(f"the first {FAIL_FAST} cases all failed; the first, "
+                                         f"{_point_text(failures[0][0])}: "
+                                         f"{failures[0][1]}")
+                elif not shared:
                     store.save(c.key, rec, quantities)
                 records[c.key] = rec
             zmap.write(todo[i], [records[c.key] for c in todo[i].cases])
@@ -175,9 +204,26 @@ def run_map(spec: MapSpec, out_dir: str | Path, *, executor: Any = None,
                          for m in missing], finished)
         workers = session.workers
     ds = map_dataset(spec, quantities, {c.index: records[c.key] for c in all_cases})
+    errors = out / "errors.json"
+    _write_errors(errors, failures)
     nc = out / "map.nc"
     write_netcdf(ds, nc)
     info = {**executor.describe(), "workers": workers, "chunk": size}
     return LCOMap(spec=spec, dataset=ds, directory=out, zarr=out / "map.zarr", netcdf=nc,
                   store=out / "cases", computed=total - reused, reused=reused,
-                  seconds=time.perf_counter() - t0, executor=info)
+                  seconds=time.perf_counter() - t0, executor=info, failed=len(failures),
+                  errors=errors)
+
+
+def _point_text(case: Case) -> str:
+    return ", ".join(f"{k} = {v:g}" for k, v in case.point)
+
+
+def _write_errors(path: Path, failures: list[tuple[Case, str]]) -> None:
+    """``errors.json``: the failed cases in grid order (index, point, key, message),
+    written atomically."""
+    from aeroservo._atomic import write_text_atomic
+
+    doc = [{"index": list(c.index), "point": dict(c.point), "key": c.key, "error": msg}
+           for c, msg in sorted(failures, key=lambda f: f[0].index)]
+    write_text_atomic(path, json.dumps(doc, indent=1) + "\n")

@@ -15,7 +15,7 @@ from aeroservo._checks import MAX_DURATION
 from aeroservo.errors import ModelError
 from aeroservo.io.toml import KeyPath, Reader, TomlSource
 from aeroservo.studies.lco_map.axes import MAX_CASES, Axis, axis_values
-from aeroservo.studies.lco_map.quantities import Quantity
+from aeroservo.studies.lco_map.quantities import CASE_STATUS, Quantity
 from aeroservo.studies.lco_map.simulation_engine import SimulationEngine
 
 __all__ = ["ENGINES", "MapSpec", "read_map"]
@@ -71,10 +71,11 @@ class MapSpec:
         return "" if len(self.engines) == 1 else engine.name.replace("-", "_") + "_"
 
     def quantities(self) -> tuple[Quantity, ...]:
-        """Every scalar recorded per case, over the engines."""
+        """Every scalar recorded per case: :data:`~aeroservo.studies.lco_map.quantities.
+        CASE_STATUS`, then the engines' quantities."""
         import dataclasses
 
-        out = []
+        out = [CASE_STATUS]
         units = self.target.signal_units
         for e in self.engines:
             p = self.prefix(e)
