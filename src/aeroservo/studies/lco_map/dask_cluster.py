@@ -20,9 +20,29 @@ from typing import Any
 
 from aeroservo.errors import ModelError
 
-__all__ = ["DaskCluster"]
+__all__ = ["LOCAL_CLUSTER_CONFIG", "DaskCluster"]
 
 log = logging.getLogger(__name__)
+
+#: dask settings of the LocalCluster started for a map (the nannies pass them on to their
+#: workers). The defaults suit interactive, I/O-bound work; these CPU-bound chunks run one
+#: task per single-threaded worker, and every periodic callback of a worker's event loop
+#: takes the GIL from the task and, on a machine with as many workers as cores, the core
+#: from another worker. Measured idle on 2 cores (one worker, 10 s): the worker and the
+#: scheduler's process used 0.19 + 0.34 CPU-s with the defaults, 0.03 + 0.05 with these.
+#: None of them changes a result, the rescheduling of a dead worker's tasks, or the nanny's
+#: restart of it.
+LOCAL_CLUSTER_CONFIG: dict[str, object] = {
+    # the statistical profiler samples every task's stack every 10 ms
+    "distributed.worker.profile.enabled": False,
+    # the event-loop-blocked check, 50 times a second by default
+    "distributed.admin.tick.interval": "1s",
+    # CPU, memory and GIL sampling of every server, twice a second by default
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.admin.system-monitor.gil.enabled": False,
+    # the nannies' memory poll, ten times a second by default (the memory limits still act)
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 @dataclass(frozen=True)
@@ -76,9 +96,7 @@ class DaskCluster:
             if self.address is None:
                 import dask
 
-                # the workers' statistical profiler samples every task's stack every 10 ms:
-                # pure overhead for these CPU-bound chunks (the nannies pass the config on)
-                with dask.config.set({"distributed.worker.profile.enabled": False}):
+                with dask.config.set(LOCAL_CLUSTER_CONFIG):
                     cluster = LocalCluster(n_workers=self.local_workers,
                                            threads_per_worker=1, processes=True,
                                            dashboard_address=None,
