@@ -41,6 +41,8 @@ class PredictRequest:
     speed_max: float
     gap: float | None
     harmonics: int = 1
+    #: confirm every branch point's stability by a time simulation from its cycle
+    confirm: bool = False
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,8 @@ class NamedBranch:
     branch: object
     note: str = ""
     multi: tuple = ()
+    #: with ``confirm``: per point, the :class:`~aeroservo.studies.lco_confirm.CycleCheck`
+    checks: tuple = ()
 
 
 Builder = Callable[[PredictRequest], tuple[list[NamedBranch], dict]]
@@ -78,12 +82,13 @@ def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]
 
     gap_deg = None if request.gap is None else math.degrees(request.gap)
     pred = predict_lco(request.model, branch=(request.speed_min, request.speed_max),
-                       gap_deg=gap_deg, branch_harmonics=request.harmonics)
+                       gap_deg=gap_deg, branch_harmonics=request.harmonics,
+                       confirm=request.confirm)
     br = pred.branch
     start = min(max(pred.speeds[0], request.speed_min), request.speed_max)
     note = f"{pred.scenario}, {pred.aero}, continued from {start:.4g} m/s ({br.stop})"
     bp = pred.elements[0].breakpoints
-    return [NamedBranch(pred.scenario, br, note, pred.branch_multi)], {
+    return [NamedBranch(pred.scenario, br, note, pred.branch_multi, pred.branch_checks)], {
         "u_f": None, "gap_deg": math.degrees(0.5 * (bp[-1] - bp[0])),
         "element": pred.elements[0].output, "elements": [e.output for e in pred.elements],
         "outputs": list(br.solutions[0].outputs), "scenario": pred.scenario,
@@ -151,7 +156,13 @@ def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
                 except ModelError as exc:
                     found.append(str(exc))
             multi = tuple(found)
-        out.append(NamedBranch(name, br, note, multi))
+        checks: tuple = ()
+        if request.confirm:
+            from aeroservo.studies.lco_confirm import confirm_conner_cycle
+
+            checks = tuple(confirm_conner_cycle(section, sol, v, gap=request.gap)
+                           for v, sol in zip(br.values, br.solutions, strict=True))
+        out.append(NamedBranch(name, br, note, multi, checks))
     gap = d if request.gap is None else request.gap
     return out, {"u_f": CONNER_U_F, "gap_deg": math.degrees(gap), "element": "delta_flap",
                  "outputs": ["h", "alpha", "beta"]}
@@ -185,6 +196,8 @@ def _branch_doc(nb: NamedBranch, u_f: float | None) -> dict:
                     m.waveform(j, np.linspace(0.0, 2.0 * math.pi, 721)) - m.offsets[j]))))
                     for j, e in enumerate(m.elements)},
                 "stable": m.stable})
+        if nb.checks:
+            pts[-1]["confirmation"] = nb.checks[len(pts) - 1].as_dict()
     folds = [{"speed": f.parameter, "u_over_uf": None if u_f is None else f.parameter / u_f,
               "frequency_hz": f.solution.frequency_hz,
               "amplitudes_deg": [math.degrees(a) for a in f.solution.amplitudes]}
@@ -208,6 +221,9 @@ def predict(
     harmonics: Annotated[int, typer.Option(
         help="also solve every branch point with harmonics 1..K (first-harmonic amplitude, "
              "peak, stability; 1: only the describing function of the branch)")] = 1,
+    confirm: Annotated[bool, typer.Option(
+        "--confirm", help="simulate every branch point from its cycle and say whether the "
+                          "motion stays on it (the stability the balance predicts)")] = False,
     plot: Annotated[str | None, typer.Option(
         help="write the branches' figure (PNG)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
@@ -220,7 +236,10 @@ def predict(
     conner1997: on the exact Theodorsen matrix; the low-frequency (about 5 Hz) and
     high-frequency (about 10-11 Hz) branches. With --harmonics K every point is also solved
     with harmonics 1..K (the flap's nearly triangular motion: one harmonic overestimates its
-    first harmonic by 12-14 %, five harmonics are within 1 % of the time simulation).
+    first harmonic by 12-14 %, five harmonics are within 1 % of the time simulation). With
+    --confirm every point is simulated from its cycle (exact event-driven simulation on the
+    rational aerodynamics, :mod:`aeroservo.studies.lco_confirm`): stays, decays, grows,
+    moves (to another cycle) or off-cycle (a start at the edge of the zone, not judged).
     """
     lo = option_number("lco predict", "--speed-min", speed_min, positive=True)
     hi = option_number("lco predict", "--speed-max", speed_max, positive=True)
@@ -240,7 +259,7 @@ def predict(
                              "speed U_F (conner1997)")
         lo, hi = lo * CONNER_U_F, hi * CONNER_U_F
     t0 = time.perf_counter()
-    branches, info = builder(PredictRequest(model, lo, hi, gap, harmonics))
+    branches, info = builder(PredictRequest(model, lo, hi, gap, harmonics, confirm))
     seconds = time.perf_counter() - t0
     u_f = info.get("u_f")
     with atomic_files(plot) as (plot_tmp,):
@@ -271,6 +290,8 @@ def predict(
         cols = ["speed, m/s", "U/U_F", "frequency, Hz", "amplitude, deg", "stable"]
         if harmonics > 1:
             cols += [f"K={harmonics}: Hz", "first harmonic, deg", "peak, deg", "stable"]
+        if confirm:
+            cols += ["simulated", "agrees"]
         for c in cols:
             table.add_column(c, justify="right")
         for p in b["points"]:
@@ -287,6 +308,9 @@ def predict(
                         ", ".join(f"{v:.4f}" for v in m["amplitudes_deg"].values()),
                         ", ".join(f"{v:.4f}" for v in m["peak_deg"].values()),
                         "yes" if m["stable"] else "no"]
+            c = p.get("confirmation")
+            if c is not None:
+                row += [c["simulated"], {True: "yes", False: "NO", None: "-"}[c["agrees"]]]
             table.add_row(*row)
         console().print(table)
         for f in b["folds"]:

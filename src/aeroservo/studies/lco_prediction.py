@@ -204,6 +204,8 @@ class AircraftLCOPrediction:
         (:class:`~aeroservo.analysis.harmonic.multi.MultiHarmonicSolution`), else ().
     branch_multi : with ``branch_harmonics`` > 1, the same at every branch point (or the
         message of its failure), else ().
+    branch_checks : with ``confirm``, every branch point's stability simulated from its
+        cycle (:class:`~aeroservo.studies.lco_confirm.CycleCheck`), else ().
     """
 
     model: str
@@ -215,6 +217,7 @@ class AircraftLCOPrediction:
     branch: LCOBranch | None = None
     multi: tuple[MultiHarmonicSolution, ...] = ()
     branch_multi: tuple = ()  #: per branch point: MultiHarmonicSolution or the error (str)
+    branch_checks: tuple = ()  #: per branch point: CycleCheck (``confirm``)
 
     def as_dict(self) -> dict:
         """JSON-ready: angles in degrees, frequencies in Hz, speeds in m/s."""
@@ -242,6 +245,7 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
                          outputs: Sequence[str] = ("roll_rate",), max_points: int = 60,
                          step: float = 0.05, max_step: float = 0.2,
                          harmonics: int = 1, branch_harmonics: int = 1, model: str = "",
+                         confirm: bool = False,
                          progress: Callable[[str], None] | None = None
                          ) -> AircraftLCOPrediction:
     """The scenario's limit cycle at each of ``speeds`` (m/s; each solved from
@@ -253,7 +257,10 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
     one-harmonic ones): the free play's waveform is far from a sine when the surface leaves
     its zone briefly, and the one-harmonic frequency is then several per cent high (the UAV:
     9 %; with K = 5 within 0.1 % of the time simulation, tests/studies/test_harmonic_uav.py).
-    ``branch_harmonics`` K > 1 does the same at every point of the branch.
+    ``branch_harmonics`` K > 1 does the same at every point of the branch. ``confirm``
+    simulates every branch point from its cycle
+    (:func:`~aeroservo.studies.lco_confirm.confirm_aircraft_cycle`; a study and a 30-period
+    simulation per point).
     ``step``, ``max_step``: the continuation's initial and largest arclength steps (scaled
     variables, :func:`~aeroservo.analysis.harmonic.continue_branch`); each step builds the
     scenario at up to three speeds (about a second each on the UAV).
@@ -308,11 +315,19 @@ def predict_aircraft_lco(scenario: str, study_at: Callable[[float], object], *,
                     case=f"{model} {scenario} at {v:.4g} m/s"))
             except ModelError as exc:
                 branch_multi.append(str(exc))
+    checks: list = []
+    if br is not None and confirm:
+        from aeroservo.studies.lco_confirm import confirm_aircraft_cycle
+
+        for v, p in zip(br.values, br.solutions, strict=True):
+            say(f"simulation from the cycle at {v:.4g} m/s")
+            checks.append(confirm_aircraft_cycle(scenario, study_at(v), p))
     elements = fam(vs[0]).elements
     return AircraftLCOPrediction(model=model, scenario=scenario, aero=aero.name,
                                  speeds=tuple(vs), points=tuple(points),
                                  elements=tuple(elements), branch=br, multi=tuple(multi),
-                                 branch_multi=tuple(branch_multi))
+                                 branch_multi=tuple(branch_multi),
+                                 branch_checks=tuple(checks))
 
 
 def _is_case_file(target: str | Path) -> bool:
@@ -335,6 +350,7 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
                 gap_deg: float | tuple[float, float] | None = None,
                 aileron_command_deg: float = -0.5, actuator: str | None = None,
                 max_points: int = 60, harmonics: int = 1, branch_harmonics: int = 1,
+                confirm: bool = False,
                 progress: Callable[[str], None] | None = None) -> AircraftLCOPrediction:
     """``aeroservo lco predict MODEL|CASE`` for an aircraft: the harmonic-balance LCOs of a
     scenario at ``speeds`` and, with ``branch = (low, high)`` (m/s), the branch in speed
@@ -387,4 +403,4 @@ def predict_lco(target: str | Path, *, scenario: str | None = None,
     return predict_aircraft_lco(sc, study_at, speeds=vs, aero=aero, branch=branch,
                                 max_points=max_points, harmonics=harmonics,
                                 branch_harmonics=branch_harmonics, model=name,
-                                progress=progress)
+                                confirm=confirm, progress=progress)
