@@ -2,12 +2,14 @@
 axes are keys of the case (airspeed, density, the free play of each side, the trim command,
 fixed controller gains) and each point is the case with those keys replaced, run as
 ``aeroservo run`` runs it (plants, 1-g trim, controller, scenario or command:
-:mod:`aeroservo.studies.cases`)."""
+:mod:`aeroservo.studies.cases`); for the harmonic-balance engine the same loop in the frequency
+domain (:func:`~aeroservo.studies.harmonic.scenario_harmonic_plant`, on the tabulated GAFs or
+on the rational approximation the simulation integrates)."""
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import PurePath
 
@@ -24,7 +26,11 @@ from aeroservo.studies.case_file import (
 from aeroservo.studies.lco_map.axes import AxisRule
 from aeroservo.studies.lco_map.simulation_engine import SimulationSetup
 
-__all__ = ["AIRCRAFT_AXES", "AircraftTarget"]
+__all__ = ["AIRCRAFT_AERODYNAMICS", "AIRCRAFT_AXES", "AircraftTarget"]
+
+#: the aerodynamics of an aircraft's harmonic balance: the tabulated GAFs interpolated in k
+#: (default) or the rational approximation of the time simulation
+AIRCRAFT_AERODYNAMICS = ("tabulated", "rfa")
 
 #: the axes of an aircraft map: a case key (table.key, the case file's unit) -> the
 #: CaseSpec field it replaces
@@ -142,3 +148,49 @@ class AircraftTarget:
         t = np.linspace(0.0, dur, n + 1)
         return SimulationSetup(system=system, t=t, x0=None, elements=elements, inputs=inputs)
 
+
+    def freeplay_signals(self) -> tuple[str, ...]:
+        """The signals read by the free-play elements of :meth:`simulation`: the spring
+        deformations of the free-play actuator's right and left sides (Eq. 8)."""
+        from aeroservo.studies.scenarios import SIDES
+
+        return tuple(f"delta_s_{self.case.actuator}_{side}" for side in SIDES)
+
+    def harmonic(self, point: Mapping[str, float], *, aerodynamics: str,
+                 signals: Sequence[str]):
+        """The harmonic-balance problem at ``point``
+        (:class:`~aeroservo.studies.lco_map.harmonic_engine.HarmonicSetup`): the case's
+        scenario at the point (plants, trim, controller as :meth:`simulation` builds them)
+        seen by its free-play elements
+        (:func:`~aeroservo.studies.harmonic.scenario_harmonic_plant`) on the tabulated GAFs
+        (``aerodynamics = "tabulated"``) or the rational approximation (``"rfa"``),
+        recovering ``signals``; ModelError for a case without a periodic scenario (a command
+        history)."""
+        from aeroservo.studies.cases import _setup, _study, case_plants
+        from aeroservo.studies.harmonic import (
+            RationalAero,
+            TabulatedAero,
+            scenario_harmonic_plant,
+        )
+        from aeroservo.studies.lco_map.harmonic_engine import HarmonicSetup
+        from aeroservo.studies.lco_prediction import PERIODIC_SCENARIOS
+
+        if aerodynamics not in AIRCRAFT_AERODYNAMICS:
+            raise ModelError(f"aerodynamics: an aircraft offers {list(AIRCRAFT_AERODYNAMICS)}, "
+                             f"got {aerodynamics!r}")
+        spec = self.case_at(point)
+        if spec.scenario not in PERIODIC_SCENARIOS:
+            has = "a command history" if spec.scenario is None else repr(spec.scenario)
+            raise ModelError(f"harmonic balance needs a periodic steady state: [simulation] "
+                             f"scenario {' or '.join(map(repr, PERIODIC_SCENARIOS))}, the case "
+                             f"has {has}")
+        study = _study(spec, case_plants(spec), spec.speeds[0])
+        system, elements, _, _, _ = _setup(spec, study)
+        aero = TabulatedAero() if aerodynamics == "tabulated" else RationalAero()
+        plant = scenario_harmonic_plant(spec.scenario, study, aero=aero,
+                                        outputs=tuple(signals))
+        mine = [(e.output, e.input) for e in plant.elements]
+        if mine != [(e.output, e.input) for e in elements]:
+            raise ModelError(f"harmonic plant of {spec.scenario!r}: its elements {mine} are not "
+                             f"the simulation's")
+        return HarmonicSetup(plant=plant, system=system, elements=tuple(elements))

@@ -1,14 +1,16 @@
 """The Conner section (:mod:`aeroservo.models.conner`) as the target of an LCO map: its axes
-(airspeed or speed ratio U/U_F, free-play half-gap, initial disturbance, air density) and the
+(airspeed or speed ratio U/U_F, free-play half-gap, initial disturbance, air density), the
 free-play simulation of one point (:meth:`~aeroservo.models.conner.ConnerSection.simulate`'s
 set-up: the disconnected plant closed by the flap free play, released from
-alpha(0) = disturbance x gap)."""
+alpha(0) = disturbance x gap) and its harmonic-balance problem (the same plant and free play
+in the frequency domain: on the exact Theodorsen matrix, or on the rational approximation
+the simulation integrates)."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,7 +21,7 @@ from aeroservo.models.conner import DISTURBANCE, DURATION, TIME_STEP, ConnerPara
 from aeroservo.studies.lco_map.axes import AxisRule
 from aeroservo.studies.lco_map.simulation_engine import SimulationSetup
 
-__all__ = ["CONNER_AXES", "CONNER_SIGNALS", "ConnerTarget"]
+__all__ = ["CONNER_AERODYNAMICS", "CONNER_AXES", "CONNER_SIGNALS", "ConnerTarget"]
 
 #: the axes a Conner map may sweep (and the inputs ``[map.fixed]`` may set)
 CONNER_AXES: dict[str, AxisRule] = {r.name: r for r in (
@@ -36,6 +38,10 @@ CONNER_AXES: dict[str, AxisRule] = {r.name: r for r in (
 #: the section's outputs and their units
 CONNER_SIGNALS = {"h": "m", "alpha": "rad", "beta": "rad", "h_dot": "m/s",
                   "alpha_dot": "rad/s", "beta_dot": "rad/s", "delta_flap": "rad"}
+
+#: the aerodynamics of the section's harmonic balance: the exact Theodorsen matrix (default)
+#: or the rational approximation of the time simulation
+CONNER_AERODYNAMICS = ("theodorsen", "rfa")
 
 #: sections by parameters, one build (RFA fit) per process
 _SECTIONS: dict[ConnerParameters, object] = {}
@@ -145,3 +151,93 @@ class ConnerTarget:
         return SimulationSetup(system=plant, t=t, x0=x0,
                                elements=[section.freeplay(x["gap"])])
 
+
+    def freeplay_signals(self) -> tuple[str, ...]:
+        """The signals read by the free-play elements of :meth:`simulation` (the flap's)."""
+        return (_section(self.parameters).freeplay().output,)
+
+    def harmonic(self, point: Mapping[str, float], *, aerodynamics: str,
+                 signals: Sequence[str]):
+        """The harmonic-balance problem at ``point``
+        (:class:`~aeroservo.studies.lco_map.harmonic_engine.HarmonicSetup`): the elements and
+        the disconnected plant of :meth:`simulation` (the initial disturbance plays no
+        part), in the frequency domain on the exact Theodorsen matrix at the point's speed
+        and density (``aerodynamics = "theodorsen"``,
+        :class:`~aeroservo.models.conner.harmonic.TheodorsenHarmonicPlant`, the rates
+        :math:`i k\\omega` times the displacements) or on its rational approximation
+        (``"rfa"``, :class:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant`), recovering
+        ``signals``."""
+        from aeroservo.analysis.harmonic import StateSpaceHarmonicPlant
+        from aeroservo.models.conner.harmonic import TheodorsenHarmonicPlant
+        from aeroservo.studies.lco_map.harmonic_engine import HarmonicSetup
+
+        if aerodynamics not in CONNER_AERODYNAMICS:
+            raise ModelError(f"aerodynamics: the Conner section offers "
+                             f"{list(CONNER_AERODYNAMICS)}, got {aerodynamics!r}")
+        setup = self.simulation(point, duration=None, time_step=None)
+        elements = tuple(setup.elements)
+        if aerodynamics == "rfa":
+            plant = StateSpaceHarmonicPlant(setup.system, elements, tuple(signals))
+        else:
+            if len(elements) != 1:
+                raise ModelError(f"conner1997: the Theodorsen harmonic plant takes the flap's "
+                                 f"free play alone, the set-up has {len(elements)} elements")
+            x = self.inputs(point)
+            params = dataclasses.replace(self.parameters, rho=x["density"])
+            plant = _SectionSignals(TheodorsenHarmonicPlant(params, x["speed"], elements[0]),
+                                    tuple(signals))
+        return HarmonicSetup(plant=plant, system=setup.system, elements=elements)
+
+
+#: the section's signals on the Theodorsen plant: (its output (h, alpha, beta), d/dt order)
+_THEODORSEN_SIGNALS = {"h": ("h", 0), "alpha": ("alpha", 0), "beta": ("beta", 0),
+                       "delta_flap": ("beta", 0), "h_dot": ("h", 1),
+                       "alpha_dot": ("alpha", 1), "beta_dot": ("beta", 1)}
+
+
+@dataclass(frozen=True, eq=False)
+class _SectionSignals:
+    """:class:`~aeroservo.models.conner.harmonic.TheodorsenHarmonicPlant` recovering any of
+    :data:`CONNER_SIGNALS`: ``delta_flap`` is the flap rotation ``beta`` (the free play's
+    signal), a rate the displacement's response times :math:`i\\omega` (mean 0); the
+    element side (``harmonic``, ``mean``) is the base plant's."""
+
+    base: object
+    outputs: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        bad = [s for s in self.outputs if s not in _THEODORSEN_SIGNALS]
+        if bad:
+            raise ModelError(f"conner1997 harmonic plant: unknown signal {bad[0]!r} (known: "
+                             f"{list(_THEODORSEN_SIGNALS)})")
+
+    @property
+    def elements(self) -> tuple:
+        return self.base.elements
+
+    def harmonic(self, omega: float) -> np.ndarray:
+        return self.base.harmonic(omega)
+
+    def harmonic_derivative(self, omega: float) -> np.ndarray:
+        return self.base.harmonic_derivative(omega)
+
+    def mean(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.base.mean()
+
+    def _rows(self) -> list[tuple[int, int]]:
+        dofs = tuple(self.base.outputs)
+        return [(dofs.index(_THEODORSEN_SIGNALS[s][0]), _THEODORSEN_SIGNALS[s][1])
+                for s in self.outputs]
+
+    def output_harmonic(self, omega: float) -> np.ndarray:
+        g = np.asarray(self.base.output_harmonic(omega), dtype=complex)
+        rows = [g[i] * (1j * omega) ** order for i, order in self._rows()]
+        return np.array(rows, dtype=complex).reshape(len(rows), g.shape[1])
+
+    def output_mean(self) -> tuple[np.ndarray, np.ndarray]:
+        g0, y0 = self.base.output_mean()
+        g0, y0 = np.asarray(g0, float), np.asarray(y0, float)
+        rows = self._rows()
+        return (np.array([g0[i] if order == 0 else np.zeros(g0.shape[1])
+                          for i, order in rows]).reshape(len(rows), g0.shape[1]),
+                np.array([y0[i] if order == 0 else 0.0 for i, order in rows]))

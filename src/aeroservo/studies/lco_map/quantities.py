@@ -5,12 +5,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LCO_STATUSES", "PENDING", "SIMULATION_STATUSES", "Quantity", "status_code"]
+__all__ = ["HARMONIC_STATUSES", "LCO_STATUSES", "PENDING", "SIMULATION_STATUSES", "Quantity",
+           "status_code"]
 
 #: statuses of :func:`aeroservo.nonlinear.lco.analyze_lco`, in code order (0, 1, ...)
 LCO_STATUSES = ("lco", "decaying", "growing", "steady", "diverged", "irregular")
 #: statuses of :class:`aeroservo.nonlinear.SimulationResult`, in code order
 SIMULATION_STATUSES = ("ok", "diverged", "max_events")
+#: statuses of a case of the harmonic-balance engine
+#: (:class:`~aeroservo.studies.lco_map.harmonic_engine.HarmonicBalanceEngine`), in code order:
+#: a stable cycle found; only unstable ones; no start converged; the balance could not be
+#: evaluated at the point (or, with K > 1 harmonics, no one-harmonic cycle carried over)
+HARMONIC_STATUSES = ("stable-lco", "unstable-only", "no-lco", "failed")
 #: the code of a case not computed yet (in the zarr store while a sweep runs)
 PENDING = -1
 

@@ -15,18 +15,31 @@ from aeroservo._checks import MAX_DURATION
 from aeroservo.errors import ModelError
 from aeroservo.io.toml import KeyPath, Reader, TomlSource
 from aeroservo.studies.lco_map.axes import MAX_CASES, Axis, axis_values
+from aeroservo.studies.lco_map.harmonic_engine import (
+    AERODYNAMICS,
+    MAX_HARMONICS,
+    HarmonicBalanceEngine,
+)
 from aeroservo.studies.lco_map.quantities import Quantity
 from aeroservo.studies.lco_map.simulation_engine import SimulationEngine
 
 __all__ = ["ENGINES", "MapSpec", "read_map"]
 
 #: the engines a ``[map] engine`` may name (each an engine class with a ``name``)
-ENGINES: dict[str, type] = {SimulationEngine.name: SimulationEngine}
+ENGINES: dict[str, type] = {SimulationEngine.name: SimulationEngine,
+                            HarmonicBalanceEngine.name: HarmonicBalanceEngine}
+#: the [map] keys of each engine (a key of an engine that is not selected is accepted and
+#: has no effect); the engine's constructor field each sets
+_ENGINE_KEYS: dict[str, dict[str, str]] = {
+    SimulationEngine.name: {"duration_s": "duration", "time_step_s": "time_step",
+                            "window_s": "window", "rtol": "rtol", "lco_signal": "lco_signal"},
+    HarmonicBalanceEngine.name: {"harmonics": "harmonics", "aerodynamics": "aerodynamics"},
+}
 #: keys of an axis table
 _AXIS_KEYS = ("start", "stop", "num", "values")
 #: keys of the [map] table
 _MAP_KEYS = ("engine", "duration_s", "time_step_s", "window_s", "rtol", "signals",
-             "lco_signal", "axes")
+             "lco_signal", "harmonics", "aerodynamics", "axes")
 _CONNER_KEYS = (*_MAP_KEYS, "reference_speed_mps", "fixed")
 
 
@@ -101,7 +114,12 @@ def read_map(path: str | Path) -> MapSpec:
 
 def _read_conner(src: TomlSource, r: Reader, top: dict) -> MapSpec:
     from aeroservo.models.conner import ConnerParameters, build_conner, default_parameters_path
-    from aeroservo.studies.lco_map.conner_target import CONNER_AXES, CONNER_SIGNALS, ConnerTarget
+    from aeroservo.studies.lco_map.conner_target import (
+        CONNER_AERODYNAMICS,
+        CONNER_AXES,
+        CONNER_SIGNALS,
+        ConnerTarget,
+    )
 
     r.keys((), top, ("model", "map"), required=("model", "map"))
     m = r.table(("model",), top["model"])
@@ -148,7 +166,8 @@ def _read_conner(src: TomlSource, r: Reader, top: dict) -> MapSpec:
     except ModelError as exc:
         raise src.error(("map", "axes"), str(exc)) from None
     signals = _signals(src, r, mp, tuple(CONNER_SIGNALS), target.default_signals)
-    engines = _engines(src, r, mp, signals, default_duration=None)
+    engines = _engines(src, r, mp, signals, default_duration=None, target=target,
+                       aerodynamics=CONNER_AERODYNAMICS)
     return MapSpec(path=src.path, target=target, axes=axes, engines=engines, signals=signals,
                    inputs=src.data)
 
@@ -156,7 +175,12 @@ def _read_conner(src: TomlSource, r: Reader, top: dict) -> MapSpec:
 def _read_aircraft(src: TomlSource, r: Reader, top: dict) -> MapSpec:
     from aeroservo.studies.case_file import case_from_source
     from aeroservo.studies.cases import _model_key
-    from aeroservo.studies.lco_map.aircraft_target import AIRCRAFT_AXES, AircraftTarget
+    from aeroservo.studies.lco_map.aircraft_target import (
+        AIRCRAFT_AERODYNAMICS,
+        AIRCRAFT_AXES,
+        AircraftTarget,
+    )
+    from aeroservo.studies.lco_prediction import PERIODIC_SCENARIOS
 
     case = case_from_source(src, extra_tables=("map",))
     if len(case.speeds) != 1:
@@ -177,7 +201,14 @@ def _read_aircraft(src: TomlSource, r: Reader, top: dict) -> MapSpec:
             except ModelError as exc:
                 raise src.error(_axis_path(a.name, src, mp), str(exc)) from None
     signals = _signals(src, r, mp, target.available_signals(), target.default_signals)
-    engines = _engines(src, r, mp, signals, default_duration=case.duration)
+    engines = _engines(src, r, mp, signals, default_duration=case.duration, target=target,
+                       aerodynamics=AIRCRAFT_AERODYNAMICS)
+    if any(e.name == HarmonicBalanceEngine.name for e in engines) and (
+            case.scenario not in PERIODIC_SCENARIOS):
+        what = "a command history" if case.scenario is None else f"scenario {case.scenario!r}"
+        raise src.error(("map", "engine"), f"{HarmonicBalanceEngine.name!r} needs a periodic "
+                        f"steady state, [simulation] scenario "
+                        f"{' or '.join(map(repr, PERIODIC_SCENARIOS))}; the case has {what}")
     return MapSpec(path=src.path, target=target, axes=axes, engines=engines, signals=signals,
                    inputs=src.data)
 
@@ -264,7 +295,11 @@ def _signals(src: TomlSource, r: Reader, mp: dict, available: tuple[str, ...],
 
 
 def _engines(src: TomlSource, r: Reader, mp: dict, signals: tuple[str, ...], *,
-             default_duration: float | None) -> tuple[Any, ...]:
+             default_duration: float | None, target: Any,
+             aerodynamics: tuple[str, ...]) -> tuple[Any, ...]:
+    """The engines of ``[map] engine`` with their keys (:data:`_ENGINE_KEYS`); every key is
+    checked whichever engines are selected. ``aerodynamics``: what the target offers for
+    ``[map] aerodynamics`` (its first the default)."""
     names: list[str]
     if "engine" not in mp:
         names = [SimulationEngine.name]
@@ -308,10 +343,24 @@ def _engines(src: TomlSource, r: Reader, mp: dict, signals: tuple[str, ...], *,
             raise src.error(("map", "lco_signal"), f"{s!r} is not a recorded signal "
                             f"({list(signals)})")
         kw["lco_signal"] = s
+    if "harmonics" in mp:
+        kw["harmonics"] = r.integer(("map", "harmonics"), mp["harmonics"], minimum=1,
+                                    maximum=MAX_HARMONICS)
+    kw["aerodynamics"] = aerodynamics[0]
+    if "aerodynamics" in mp:
+        a = r.string(("map", "aerodynamics"), mp["aerodynamics"], AERODYNAMICS)
+        if a not in aerodynamics:
+            raise src.error(("map", "aerodynamics"), f"{a!r} is not offered by model "
+                            f"{target.model} (one of {list(aerodynamics)}; default "
+                            f"{aerodynamics[0]!r})")
+        kw["aerodynamics"] = a
     out = []
     for n in names:
+        own = {f: kw[f] for f in _ENGINE_KEYS[n].values() if f in kw}
+        if n == HarmonicBalanceEngine.name:
+            own["elements"] = tuple(target.freeplay_signals())
         try:
-            out.append(ENGINES[n](**kw))
+            out.append(ENGINES[n](**own))
         except ModelError as exc:
             raise src.error(("map",), str(exc)) from None
     return tuple(out)
