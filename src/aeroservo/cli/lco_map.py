@@ -56,9 +56,14 @@ def lco_map_command(
 ) -> None:
     """Sweep a case over the axes of its \\[map] table and map its limit cycles.
 
-    Each case (a grid point) is simulated (exact event-driven time simulation) and the LCO
-    status, frequency (Hz), amplitude (half peak-to-peak) and RMS of every recorded signal
-    over the analysis window are recorded, with the simulation's statistics. Cases run in
+    Each case (a grid point) is run by the map's engines (\\[map] engine). time-simulation:
+    an exact event-driven time simulation, recording the LCO status, frequency (Hz),
+    amplitude (half peak-to-peak) and RMS of every recorded signal over the analysis window,
+    with the simulation's statistics. harmonic-balance: the limit cycles by harmonic balance
+    (harmonics = K) from the linear modes' frequencies, recording whether a stable one exists,
+    its frequency, each free play's first harmonic, phase and offset, each signal's amplitude
+    and mean, the number of cycles found and stable, and a status. With several engines each
+    quantity is prefixed by its engine (time_simulation_..., harmonic_balance_...). Cases run in
     chunks on a local process pool (--workers N) or dask.distributed (--scheduler ADDRESS
     or --cluster local:N). Every finished case is stored under the hash of its inputs in
     OUT/cases, so --resume skips what is done after an interrupt or a crash; the map is
@@ -105,6 +110,7 @@ def lco_map_command(
             result = run_map(spec, out_dir, executor=executor, resume=resume,
                              progress=progress)
     doc = result.summary()
+    doc["engines"] = _engine_counts(result)
     if plot is not None:
         from aeroservo.plots.lco_map import plot_lco_map
 
@@ -115,9 +121,36 @@ def lco_map_command(
         return
     ex = doc["executor"]
     grid = " x ".join(f"{n} ({len(a['values'])})" for n, a in doc["axes"].items())
+    found = "; ".join(_engine_line(name, e) for name, e in doc["engines"].items())
     con.print(f"[bold]{doc['cases']} cases[/] of {doc['model']} over {grid}: "
-              f"{doc['computed']} computed, {doc['reused']} from the store, "
-              f"{doc['lco_cases']} with a limit cycle; {ex['engine']} of {ex['workers']} "
-              f"worker(s), {doc['seconds']:.1f} s")
+              f"{doc['computed']} computed, {doc['reused']} from the store; {found}; "
+              f"{ex['engine']} of {ex['workers']} worker(s), {doc['seconds']:.1f} s")
     con.print(f"map in {doc['files']['netcdf']} (zarr: {doc['files']['zarr']}; case store: "
               f"{doc['files']['store']})" + (f"; plot {plot}" if plot else ""))
+
+
+def _engine_counts(result) -> dict:
+    """Per engine of the map: the cases with a limit cycle (its ``lco``) and, for the
+    harmonic balance, the cases of each status."""
+    import numpy as np
+
+    ds = result.dataset
+    out: dict = {}
+    for e in result.spec.engines:
+        p = result.spec.prefix(e)
+        doc: dict = {"lco_cases": int((np.asarray(ds[f"{p}lco"].values) == 1).sum())}
+        st = f"{p}harmonic_status"
+        if st in ds:
+            codes = np.asarray(ds[st].values)
+            meanings = str(ds[st].attrs.get("flag_meanings", "")).split()
+            doc["statuses"] = {m: int((codes == i).sum()) for i, m in enumerate(meanings)}
+        out[e.name] = doc
+    return out
+
+
+def _engine_line(name: str, doc: dict) -> str:
+    what = "settled limit cycle" if name == "time-simulation" else "stable limit cycle"
+    text = f"{name}: {doc['lco_cases']} with a {what}"
+    if "statuses" in doc:
+        text += " (" + ", ".join(f"{k} {v}" for k, v in doc["statuses"].items() if v) + ")"
+    return text
