@@ -417,3 +417,16 @@ def test_examples_read():
     u = read_map(root / "uav_freeplay_map.toml")
     assert u.dims == ("flight_speed", "freeplay_right_deg") and u.shape == (3, 4)
     assert u.signals[0] == "delta_s_aileron_right"
+    h = read_map(root / "conner_hb_map.toml")
+    assert h.shape == (9, 2) and h.dims == ("speed_ratio", "gap_deg")
+    assert [e.name for e in h.engines] == ["time-simulation", "harmonic-balance"]
+    assert h.engines[0].window == (10.0, 20.0) and h.engines[1].harmonics == 5
+    assert h.engines[1].aerodynamics == "theodorsen"
+    # every map example reads (the case-file tests skip files with a [map] table)
+    import tomllib
+
+    maps = [p for p in sorted(root.glob("*.toml")) if "map" in tomllib.loads(p.read_text())]
+    assert {p.name for p in maps} >= {"conner_map.toml", "uav_freeplay_map.toml",
+                                      "conner_hb_map.toml"}
+    for p in maps:
+        assert read_map(p).n_cases >= 1
