@@ -14,6 +14,7 @@ peak-to-peak over its analysis window (the quantity both engines record as the a
 
 from __future__ import annotations
 
+import json
 import math
 import textwrap
 import warnings
@@ -399,3 +400,27 @@ def test_aircraft_command_history_is_rejected(tmp_path):
     with pytest.raises(ModelError, match="periodic steady state") as exc:
         _uav(tmp_path, simulation=cmd, extra="")
     assert "line " in str(exc.value)
+
+
+# -- the command ------------------------------------------------------------------------------
+
+def test_cli_prints_and_plots_a_harmonic_only_map(tmp_path, capsys):
+    """``aeroservo lco map`` of a harmonic-balance map: the JSON summary counts its stable
+    cases and statuses, the text line names them, ``--plot`` writes the heat maps."""
+    from aeroservo.cli import main
+
+    p = tmp_path / "hb.toml"
+    p.write_text(textwrap.dedent(CONNER.format(
+        engine='"harmonic-balance"', extra="", signals='["beta"]',
+        axes="speed_ratio = { values = [0.1, 0.3] }\ngap_deg = { values = [1.0, 2.12] }")))
+    out = tmp_path / "out"
+    assert main(["lco", "map", str(p), "--out", str(out), "--json",
+                 "--plot", str(tmp_path / "hb.png")]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["engines"] == {"harmonic-balance": {
+        "lco_cases": 2, "statuses": {"stable-lco": 2, "unstable-only": 0, "no-lco": 2,
+                                     "failed": 0}}}
+    assert doc["lco_cases"] == 2 and (tmp_path / "hb.png").stat().st_size > 5_000
+    assert main(["lco", "map", str(p), "--out", str(out), "--resume"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "harmonic-balance: 2 with a stable limit cycle (stable-lco 2, no-lco 2)" in text
