@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["CASE_STATUS", "CASE_STATUSES", "LCO_STATUSES", "PENDING", "SIMULATION_STATUSES",
-           "Quantity", "status_code"]
+__all__ = ["CASE_STATUS", "CASE_STATUSES", "HARMONIC_STATUSES", "LCO_STATUSES", "PENDING",
+           "SIMULATION_STATUSES", "Quantity", "status_code"]
 
 #: statuses of :func:`aeroservo.nonlinear.lco.analyze_lco`, in code order (0, 1, ...)
 LCO_STATUSES = ("lco", "decaying", "growing", "steady", "diverged", "irregular")
@@ -16,6 +16,11 @@ SIMULATION_STATUSES = ("ok", "diverged", "max_events")
 #: every other quantity of the case is then NaN / PENDING, the message is in the map's
 #: ``errors.json``)
 CASE_STATUSES = ("ok", "error")
+#: statuses of a case of the harmonic-balance engine
+#: (:class:`~aeroservo.studies.lco_map.harmonic_engine.HarmonicBalanceEngine`), in code order:
+#: a stable cycle found; only unstable ones; no start converged; the balance could not be
+#: evaluated at the point (or, with K > 1 harmonics, no one-harmonic cycle carried over)
+HARMONIC_STATUSES = ("stable-lco", "unstable-only", "no-lco", "failed")
 #: the code of a case not computed yet (in the zarr store while a sweep runs)
 PENDING = -1
 
