@@ -12,6 +12,9 @@ guesses, deduplication, stability and reported cycle), :mod:`~.conner_target` an
 work of a chunk), :mod:`~.pool` and :mod:`~.dask_cluster` (the executors), :mod:`~.dataset`
 (zarr and netCDF), :mod:`~.run` (:func:`run_map`).
 
+Every map records ``case_status`` first (:data:`~.quantities.CASE_STATUSES`: "ok", or
+"error" for a case whose engine raised; its message is in ``errors.json``, :mod:`~.run`).
+
 Schema of the ``[map]`` table (examples: ``examples/conner_map.toml``,
 ``examples/uav_freeplay_map.toml``, ``examples/conner_hb_map.toml`` with both engines)::
 
