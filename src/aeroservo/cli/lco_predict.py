@@ -267,7 +267,9 @@ def predict(
             from aeroservo.plots import plot_lco_branches
 
             scale = 1.0 if u_f is None else 1.0 / u_f
-            plot_lco_branches([b.branch for b in branches], path=plot_tmp,
+            sims = [(c.speed, c.lco) for b in branches for c in b.checks
+                    if c.lco is not None]
+            plot_lco_branches([b.branch for b in branches], sims, path=plot_tmp,
                               amplitude_scale=180.0 / math.pi,
                               amplitude_label=f"{info.get('element', 'element')} amplitude, deg",
                               parameter_scale=scale,

@@ -43,7 +43,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -86,6 +87,9 @@ class CycleCheck:
     end_frequency_hz : frequency of the last periods (NaN: fewer than two upward
         crossings).
     duration : simulated time, s.
+    lco : the LCO analysis of the signal over the run's second half
+        (:func:`~aeroservo.nonlinear.lco.analyze_lco`), for plots of the simulated cycles
+        beside the branches.
     """
 
     speed: float
@@ -97,6 +101,7 @@ class CycleCheck:
     end_amplitude: float
     end_frequency_hz: float
     duration: float
+    lco: Any = field(default=None, compare=False, repr=False)
 
     @property
     def confirmed_stable(self) -> bool:
@@ -115,7 +120,10 @@ class CycleCheck:
                 "growth_rate": self.growth_rate, "simulated": self.simulated,
                 "agrees": self.agrees, "signal": self.signal,
                 "start_amplitude": self.start_amplitude, "end_amplitude": self.end_amplitude,
-                "end_frequency_hz": self.end_frequency_hz, "duration": self.duration}
+                "end_frequency_hz": self.end_frequency_hz, "duration": self.duration,
+                "simulated_lco": None if self.lco is None else {
+                    "status": self.lco.status, "amplitude": self.lco.amplitude,
+                    "frequency_hz": self.lco.frequency_hz}}
 
 
 def run_times(frequency_hz: float, growth_rate: float) -> np.ndarray:
@@ -177,11 +185,14 @@ def judge(t: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray,
 
 
 def _check(speed: float, solution, signal: str, t: np.ndarray, y: np.ndarray) -> CycleCheck:
+    from aeroservo.nonlinear.lco import analyze_lco
+
     verdict, a0, a1, f1 = judge(t, y, solution.frequency_hz, float(solution.amplitudes[0]))
+    lco = analyze_lco(t, y, output=signal) if np.all(np.isfinite(y)) else None
     return CycleCheck(speed=float(speed), predicted_stable=bool(solution.stable),
                       growth_rate=float(solution.growth_rate), simulated=verdict,
                       signal=signal, start_amplitude=a0, end_amplitude=a1,
-                      end_frequency_hz=f1, duration=float(t[-1]))
+                      end_frequency_hz=f1, duration=float(t[-1]), lco=lco)
 
 
 def confirm_conner_cycle(section, solution, speed: float, *, gap: float | None = None
