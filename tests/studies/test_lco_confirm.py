@@ -161,3 +161,26 @@ def test_cli_confirm_json(conner):
     assert pts and all("confirmation" in p for p in pts)
     stable = [p["confirmation"] for p in pts if p["stable"]]
     assert stable and all(c["simulated"] == "stays" and c["agrees"] for c in stable)
+
+
+def test_cli_confirm_plot_draws_the_simulated_cycles(tmp_path, monkeypatch):
+    from aeroservo.cli import app
+    from aeroservo.plots import lco_branches
+
+    drawn = []
+    real = lco_branches.plot_lco_branches
+
+    def spy(branches, simulations=(), *args, **kwargs):
+        drawn.extend(simulations)
+        return real(branches, simulations, *args, **kwargs)
+
+    monkeypatch.setattr(lco_branches, "plot_lco_branches", spy)
+    monkeypatch.setattr("aeroservo.plots.plot_lco_branches", spy)
+    png = tmp_path / "b.png"
+    r = CliRunner().invoke(app, ["lco", "predict", "conner1997", "--ratio", "--speed-min",
+                                 "0.25", "--speed-max", "0.35", "--confirm", "--plot",
+                                 str(png)])
+    assert r.exit_code == 0, r.output
+    assert png.stat().st_size > 0
+    settled = [(v, lco) for v, lco in drawn if lco.status == "lco"]
+    assert settled and all(4.0 < lco.frequency_hz < 5.5 for _, lco in settled)
