@@ -20,9 +20,8 @@ def run_case_command(
 ) -> None:
     """Run a user's study from a case file.
 
-    Model (built-in or model file), flight
-    condition(s) (m/s, kg/m^3), free-play half-gaps (deg), trim aileron command (deg),
-    PI controller (fixed gains or automatic design with margins in dB and deg), a scenario or
+    Model (built-in or model file), flight condition(s) (m/s, kg/m^3), free-play
+    half-gaps (deg) and preloads (N m), trim aileron command (deg), PI controller (fixed gains or automatic design with margins in dB and deg), a scenario or
     a command history (s, rad/s or deg), duration (s) and output rate (Hz), signals to write.
     The whole file is checked first (unknown keys and bad values: one message naming the key
     and its line, exit 2, nothing written). Writes into --out, atomically and only when every
@@ -44,8 +43,11 @@ def run_case_command(
     for r in doc["runs"]:
         c = r["controller"]
         ctl = "" if c is None else f"; PI kp {c['kp']:.4g}, ki {c['ki']:.4g}"
+        pre = r["trim"]["preload_Nm"]
+        loads = ("" if pre["right"] == pre["left"] == 0.0
+                 else f" (preload right {pre['right']:g} N m, left {pre['left']:g} N m)")
         con.print(f"[bold]{r['speed']:g} m/s[/]: trim alpha {r['trim']['alpha_deg']:.3f} deg, "
-                  f"aileron {r['trim']['region']} the gap{ctl}")
+                  f"aileron {r['trim']['region']} the gap{loads}{ctl}")
         for name, a in r["lco"].items():
             f = a["frequency_hz"]
             con.print(f"  {name}: {a['status']}, amplitude {a['amplitude_deg']:.4f} deg"

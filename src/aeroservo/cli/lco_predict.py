@@ -34,13 +34,15 @@ CONNER_U_F = 23.9
 @dataclass(frozen=True)
 class PredictRequest:
     """What ``lco predict`` asks a builder for: the model, the speed range (m/s), the
-    free-play half-gap (rad, None: the model's) and U_F (m/s, for ratios)."""
+    free-play half-gap (rad, None: the model's), the harmonics and the free-play preload
+    (a constant hinge moment in the model's unit; conner1997: N m per metre of span)."""
 
     model: str
     speed_min: float
     speed_max: float
     gap: float | None
     harmonics: int = 1
+    preload: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -76,6 +78,10 @@ def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]
     harmonics 1..K."""
     from aeroservo.studies.lco_prediction import predict_lco
 
+    if request.preload != 0.0:
+        raise ModelError("lco predict: --preload applies to conner1997; an aircraft's "
+                         "preloads are case-file keys ([freeplay] preload_right_Nm, "
+                         "preload_left_Nm)")
     gap_deg = None if request.gap is None else math.degrees(request.gap)
     pred = predict_lco(request.model, branch=(request.speed_min, request.speed_max),
                        gap_deg=gap_deg, branch_harmonics=request.harmonics)
@@ -93,9 +99,11 @@ def aircraft_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]
 def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
     """The Conner section's low-frequency branch (from its cycle at 0.30 U_F, or the nearest
     speed of the range, continued down and up) and the high-frequency one (from 0.60 U_F,
-    when in range), computed for the model's gap and scaled to the requested one
-    (:func:`~aeroservo.analysis.harmonic.scale_branch`: no preload, amplitude proportional
-    to the gap)."""
+    when in range). Without preload they are computed for the model's gap and scaled to the
+    requested one (:func:`~aeroservo.analysis.harmonic.scale_branch`: amplitude proportional
+    to the gap, valid only without preload); with a flap preload (N m per metre of span, a
+    fixed moment that does not scale with the gap) they are computed at the requested gap
+    and preload, and the branch note says so."""
     from aeroservo.analysis.harmonic import (
         continue_branch,
         harmonic_balance,
@@ -107,19 +115,28 @@ def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
 
     section = build_conner()
     d = section.params.delta
+    preload = float(request.preload)
     lo, hi = request.speed_min, request.speed_max
     try:
         section.plant(hi, "disconnected")
         section.plant(lo, "disconnected")
     except ModelError as exc:
         raise ModelError(f"lco predict: speed range {lo:g}-{hi:g} m/s: {exc}") from None
-    fam = section.harmonic_plant
+    if preload == 0.0:
+        fam = section.harmonic_plant
+        base = d                         # computed at the model's gap, then scaled
+    else:
+        base = d if request.gap is None else request.gap
+
+        def fam(v: float, gap: float | None = None):
+            return section.harmonic_plant(v, gap=base if gap is None else gap,
+                                          preload=preload)
     out: list[NamedBranch] = []
     for name, u0, f0, a0 in (("low-frequency", 0.30, 4.8, 1.22), ("high-frequency", 0.60,
                                                                     11.0, 1.65)):
         start = min(max(u0 * CONNER_U_F, lo), hi)
         try:
-            sol = harmonic_balance(fam(start), frequency_hz=f0, amplitudes=[a0 * d])
+            sol = harmonic_balance(fam(start), frequency_hz=f0, amplitudes=[a0 * base])
         except ModelError:
             continue
         if abs(sol.frequency_hz - f0) > 0.3 * f0:
@@ -135,7 +152,11 @@ def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
         br = (join_branches(parts[-1.0], parts[1.0]) if len(parts) == 2
               else next(iter(parts.values())))
         note = f"continued from {start:.4g} m/s ({br.stop})"
-        if request.gap is not None and request.gap != d:
+        if preload != 0.0:
+            note += (f"; flap preload {preload:g} N m/m: computed at the gap "
+                     f"{math.degrees(base):.3f} deg (no gap scaling: it holds only without "
+                     "preload)")
+        elif request.gap is not None and request.gap != d:
             br = scale_branch(br, request.gap / d)
             note += (f"; computed for the model's gap {math.degrees(d):.3f} deg and scaled "
                      f"to {math.degrees(request.gap):.3f} deg (gap scaling)")
@@ -154,7 +175,7 @@ def _conner_branches(request: PredictRequest) -> tuple[list[NamedBranch], dict]:
         out.append(NamedBranch(name, br, note, multi))
     gap = d if request.gap is None else request.gap
     return out, {"u_f": CONNER_U_F, "gap_deg": math.degrees(gap), "element": "delta_flap",
-                 "outputs": ["h", "alpha", "beta"]}
+                 "outputs": ["h", "alpha", "beta"], "preload_Nm_per_m": preload}
 
 
 register_builder("conner1997", _conner_branches)
@@ -205,6 +226,10 @@ def predict(
     gap_deg: Annotated[float | None, typer.Option(
         "--gap-deg", help="free-play half-gap, deg (default: the model's; conner1997 2.12)")
     ] = None,
+    preload: Annotated[float, typer.Option(
+        "--preload", help="conner1997: constant hinge moment on the flap, N m per metre of "
+                          "span (positive in the sense of beta; default 0); the branches are "
+                          "then computed at the gap, not scaled from the model's")] = 0.0,
     harmonics: Annotated[int, typer.Option(
         help="also solve every branch point with harmonics 1..K (first-harmonic amplitude, "
              "peak, stability; 1: only the describing function of the branch)")] = 1,
@@ -231,6 +256,7 @@ def predict(
     if gap_deg is not None:
         gap = math.radians(option_number("lco predict", "--gap-deg", gap_deg, positive=True,
                                          maximum=45.0, unit="deg"))
+    load = option_number("lco predict", "--preload", preload, unit="N m/m")
     if not 1 <= harmonics <= 32:
         raise ModelError(f"lco predict: --harmonics: expected 1 to 32, got {harmonics}")
     builder = BUILDERS.get(model, aircraft_branches)
@@ -240,7 +266,7 @@ def predict(
                              "speed U_F (conner1997)")
         lo, hi = lo * CONNER_U_F, hi * CONNER_U_F
     t0 = time.perf_counter()
-    branches, info = builder(PredictRequest(model, lo, hi, gap, harmonics))
+    branches, info = builder(PredictRequest(model, lo, hi, gap, harmonics, load))
     seconds = time.perf_counter() - t0
     u_f = info.get("u_f")
     with atomic_files(plot) as (plot_tmp,):

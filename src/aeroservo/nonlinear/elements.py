@@ -278,13 +278,21 @@ class FreePlay(_PiecewiseLaw):
 
     @classmethod
     def trimmed(cls, output: str, input: str, stiffness: float, gap: float, trim: float, *,
-                command: str | None = None) -> FreePlay:
+                preload: float = 0.0, command: str | None = None) -> FreePlay:
         """Free play about a trimmed position (Eq. 11, physical form).
 
         The maneuver starts from the 1-g trim with the spring deformation (relative to the
         middle of the gap) at :math:`\\delta_t`; s is measured from it and the moment from the
         trim moment :math:`u_t = u(\\delta_t)` of the law of Eq. (10), i.e.
-        ``FreePlay(offset=-trim, preload=-u_t)``, so that s = 0 gives zero force. With the
+        ``FreePlay(offset=-trim, preload=-u_t)``, so that s = 0 gives zero force.
+
+        ``preload`` is the constant hinge moment :math:`P` (N m) of the *total* law about
+        the neutral position (Eq. 10 with ``preload=P``: a preload spring or bias moment that
+        the 1-g trim included, which sets :math:`\\delta_t`). The deviation law is the total
+        law about the trimmed state, :math:`u(\\delta_t + s) - u(\\delta_t)`; a constant
+        moment present in both terms cancels, so :math:`P` enters only through
+        :math:`\\delta_t` (and which side of the gap the trim is on) and the law below holds
+        for any :math:`P` (the deviation force is still zero at s = 0). With the
         actuator loaded on the negative side (:math:`\\delta_t < -\\delta_f`, the paper's case)
         this is (:math:`k = k_\\theta`, :math:`\\delta_f` = ``gap``)
 
@@ -303,8 +311,11 @@ class FreePlay(_PiecewiseLaw):
         :math:`-k(s + 2\\delta_f)`, :math:`k(\\delta_t - \\delta_f)`, :math:`-k s`; inside the
         gap the preload is zero.
         """
+        _finite(f"FreePlay.trimmed({output} -> {input})", "preload", preload)
         k = float(stiffness)
         d_t, g = float(trim), float(gap)
+        # the total law's constant P cancels in u(delta_t + s) - u(delta_t): u_t is the
+        # spring's part alone, so P = 0 and P != 0 build the same deviation law
         if d_t > g:
             u_t = -k * (d_t - g)
         elif d_t < -g:

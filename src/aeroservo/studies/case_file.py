@@ -31,6 +31,9 @@ Schema (see ``examples/uav_roll_maneuver.toml`` for a complete commented file)::
                                 # every other actuator is connected (nominal stiffness)
     right_deg = 0.5             # default 0.5 (the paper's)
     left_deg = 0.5              # default 0.5; may differ from right_deg (see below)
+    preload_right_Nm = 0.0      # constant hinge moment on the right surface, N m (default
+    preload_left_Nm = 0.0       #   0; finite; may differ), the sign of the plant's inputs
+                                #   M_<a>_right / M_<a>_left (see below)
 
     [trim]
     aileron_command_deg = -0.5  # commanded symmetric deflection of the free-play actuator
@@ -76,6 +79,19 @@ what a roll-rate controller's integrator holds at zero roll rate) that balances 
 moment; each aileron's free play is then shifted by its own trimmed deformation (Eq. 11). A
 zero gap is the connected spring on that side; free play is simulated when either gap is
 > 0.
+
+**Preload.** ``preload_right_Nm`` / ``preload_left_Nm`` are constant physical hinge moments
+(N m) acting on the free-play actuator's right and left surfaces in every region of the
+law (Eq. 10 with preload P, :class:`~aeroservo.nonlinear.FreePlay`): a preload spring or a
+bias moment that holds a surface against one side of its gap. Their sign is that of the
+plant's hinge-moment inputs ``M_<a>_right`` / ``M_<a>_left`` (the actuator's own moment is
+:math:`-k_\theta\,\delta_s`: a positive preload pushes the surface towards positive
+:math:`\delta_s`, i.e. it loads the actuator as a negative spring deformation would). The
+1-g trim includes them (a preload moves the trimmed spring deformation; unequal sides take
+the asymmetric route with its differential command), and each side's free play of the
+simulation is its total law about that trimmed state (Eq. 11). A preload may also float a
+surface inside its gap (the preload and the steady hinge moment balance there); the
+scenarios that size their commands from the loaded actuator then refuse the case.
 """
 
 from __future__ import annotations
@@ -236,6 +252,8 @@ class CaseSpec:
     angles: str = "rad"
     csv: bool = True
     inputs: dict = field(default_factory=dict, compare=False)  #: the file's tables, as read
+    preload_right_Nm: float = 0.0  #: constant hinge moment on the right surface, N m
+    preload_left_Nm: float = 0.0  #: on the left surface, N m (the sign of M_<a>_<side>)
 
     @property
     def closed_loop(self) -> bool:
@@ -329,7 +347,8 @@ def case_from_source(src: TomlSource, *, extra_tables: tuple[str, ...] = ()) -> 
 
     # [freeplay]
     fp = tab("freeplay")
-    r.keys(("freeplay",), fp, ("actuator", "right_deg", "left_deg"))
+    r.keys(("freeplay",), fp, ("actuator", "right_deg", "left_deg", "preload_right_Nm",
+                               "preload_left_Nm"))
     mirrored = [a.name for a in aircraft.actuators if a.mirrored]
     if "actuator" in fp:
         actuator = r.string(("freeplay", "actuator"), fp["actuator"])
@@ -349,6 +368,9 @@ def case_from_source(src: TomlSource, *, extra_tables: tuple[str, ...] = ()) -> 
         if gaps[side] < 0.0:
             raise src.error(("freeplay", key), f"free-play half-gap must be >= 0 deg, got "
                             f"{gaps[side]:g}")
+    loads = {side: r.number(("freeplay", f"preload_{side}_Nm"),
+                            fp.get(f"preload_{side}_Nm", 0.0), unit="N m")
+             for side in ("right", "left")}
 
     # [trim]
     tr = tab("trim")
@@ -492,4 +514,5 @@ def case_from_source(src: TomlSource, *, extra_tables: tuple[str, ...] = ()) -> 
                     kp=kp, ki=ki, gain_margin_db=gm, phase_margin_deg=pm, scenario=scenario,
                     command_signal=signal, command_times=times, command_values=values,
                     duration=duration, output_rate=rate, signals=signals, angles=angles,
-                    csv=csv, inputs=src.data)
+                    csv=csv, inputs=src.data, preload_right_Nm=loads["right"],
+                    preload_left_Nm=loads["left"])

@@ -84,7 +84,7 @@ def _study(spec: CaseSpec, plants, speed: float):
     from aeroservo.control.design import design_pi
     from aeroservo.control.loop import loop_transfer
     from aeroservo.control.margins import loop_margins
-    from aeroservo.studies.scenarios import ManeuverStudy
+    from aeroservo.studies.scenarios import ManeuverStudy, _preload_argument
     from aeroservo.studies.trim import trim_aircraft
 
     plants = dataclasses.replace(plants, density=spec.density)
@@ -94,13 +94,16 @@ def _study(spec: CaseSpec, plants, speed: float):
     plant = plants.asymmetric(speed, config)
     basis = plants.bases["antisymmetric"]
     k_theta = act.k_nominal - basis.spring(act.spring).stiffness
-    equal = spec.gap_right_deg == spec.gap_left_deg
+    loads = (spec.preload_right_Nm, spec.preload_left_Nm)
+    equal = spec.gap_right_deg == spec.gap_left_deg and loads[0] == loads[1]
     gr, gl = math.radians(spec.gap_right_deg), math.radians(spec.gap_left_deg)
     trim = trim_aircraft(plants, speed, spec.density,
                          commands={act.name: math.radians(spec.aileron_command_deg)},
-                         free_play={act.name: gr if equal else (gr, gl)},
+                         free_play={act.name: gr if spec.gap_right_deg == spec.gap_left_deg
+                                    else (gr, gl)},
                          route="symmetric" if equal else "asymmetric", roll_actuator=act.name,
-                         pitch_actuator=spec.pitch_actuator)
+                         pitch_actuator=spec.pitch_actuator,
+                         **_preload_argument(act.name, loads))
     design: Any = None
     if spec.closed_loop:
         if spec.design == "auto":
@@ -119,7 +122,7 @@ def _study(spec: CaseSpec, plants, speed: float):
                          aileron_command=math.radians(spec.aileron_command_deg),
                          k_theta=k_theta, plant=plant, trim=trim, design=design,
                          disconnected_root_hz=f_dis, disconnected_flutter=None,
-                         actuator=act.name, roll_rate=spec.sensor)
+                         actuator=act.name, roll_rate=spec.sensor, preload=loads)
 
 
 def _setup(spec: CaseSpec, study) -> tuple[Any, list, dict, float, dict]:
@@ -245,6 +248,8 @@ def run_case(spec: CaseSpec, out_dir: str | Path, *,
                          "hinge_moment": act.moment,
                          "differential_command_deg": None if study.trim.differential is None
                          else math.degrees(study.trim.differential),
+                         "preload_Nm": {"right": spec.preload_right_Nm,
+                                        "left": spec.preload_left_Nm},
                          "actuators": {a.name: {
                              "region": a.region, "gap_deg": None if a.gap is None
                              else math.degrees(a.gap),

@@ -14,7 +14,11 @@ The two actuators may have different half-gaps (``gap_deg=(right, left)``): the 
 the asymmetric one, with the differential aileron command that balances the rolling moment
 (the trim's ``differential``, part of the trimmed state, so the deviation inputs still start
 at zero), and each aileron's free play has its own gap about its own trimmed deformation (a
-zero gap: the connected spring on that side).
+zero gap: the connected spring on that side). A preload of each side (``preload_Nm``, a
+constant hinge moment on the surface, N m, the sign of the ``M_<a>_<side>`` inputs) is part
+of the trimmed equilibrium (:func:`~aeroservo.studies.trim.trim_aircraft`): it moves the
+trimmed deformation, and each side's deviation law is its total law (spring, gap, preload)
+about it.
 The linear part is the asymmetric plant (Eq. 9, Minimum-State aerodynamics, actuators
 disconnected) joined with the third-order actuators, and for the closed-loop cases the
 reference model and the PI roll-rate controller (:mod:`aeroservo.control`); the free play
@@ -76,6 +80,9 @@ class ManeuverStudy:
     gap_left: float | None = None  #: half-gap of the left actuator (rad); None: ``gap``
     actuator: str = "aileron"  #: the roll actuator (mirrored)
     roll_rate: str = "roll_rate"  #: the roll-rate sensor
+    #: (right, left) preloads of the roll actuator's surfaces (N m, the sign of the plant's
+    #: hinge-moment inputs), part of the trim
+    preload: tuple[float, float] = (0.0, 0.0)
 
     def key(self, side: str) -> str:
         """Signal key of the roll actuator's ``side``: ``<actuator>_<side>``."""
@@ -90,6 +97,12 @@ class ManeuverStudy:
         if side == "left":
             return self.gap if self.gap_left is None else self.gap_left
         raise ModelError(f"side {side!r}: expected 'right' or 'left'")
+
+    def preload_of(self, side: str) -> float:
+        """Preload (N m) of the ``side`` ("right" or "left") surface."""
+        if side not in SIDES:
+            raise ModelError(f"side {side!r}: expected 'right' or 'left'")
+        return float(self.preload[SIDES.index(side)])
 
     @property
     def gaps(self) -> tuple[float, float]:
@@ -158,6 +171,8 @@ class ScenarioResult:
             "differential_command_deg": None if s.trim.differential is None
             else math.degrees(s.trim.differential),
             "aileron_command_deg": math.degrees(s.aileron_command),
+            # (right, left) preloads, N m, only when there are any (the layout is pinned)
+            **({"preload_Nm": list(s.preload)} if any(s.preload) else {}),
             "trim": {a.name: {"region": a.region, "delta_s_deg": math.degrees(a.delta_s),
                               "delta_t_deg": math.degrees(a.delta_t),
                               "command_deg": math.degrees(a.command),
@@ -201,6 +216,18 @@ def _study_gaps(gap_deg) -> tuple[float, float]:
     return g, g
 
 
+def _study_preloads(preload_nm) -> tuple[float, float]:
+    """(right, left) preloads (N m) from one value (both sides) or a (right, left) pair."""
+    if isinstance(preload_nm, tuple | list):
+        if len(preload_nm) != 2:
+            raise ModelError(f"preload_Nm {preload_nm!r}: expected one preload or a (right, "
+                             "left) pair (N m)")
+        return (real_number("preload_Nm (right preload, N m)", preload_nm[0]),
+                real_number("preload_Nm (left preload, N m)", preload_nm[1]))
+    p = real_number("preload_Nm (preload, N m)", preload_nm)
+    return p, p
+
+
 def _roll_actuator(aircraft, name: str | None):
     if name is None:
         mirrored = [a for a in aircraft.actuators if a.mirrored]
@@ -218,7 +245,8 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
                    gap_deg: float | tuple[float, float] = DEFAULT_GAP_DEG,
                    aileron_command_deg: float = DEFAULT_AILERON_DEG,
                    actuator: str | None = None, roll_rate: str = "roll_rate",
-                   design=None, pitch_actuator: str | None = None) -> ManeuverStudy:
+                   design=None, pitch_actuator: str | None = None,
+                   preload_Nm: float | tuple[float, float] = 0.0) -> ManeuverStudy:
     """Plant, trim with free play and PI design at one speed (m/s).
 
     Parameters
@@ -236,6 +264,9 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
     pitch_actuator : an actuator (e.g. an elevator) whose symmetric command trims the
         aircraft in pitch, for an aircraft without a kinematic trim control
         (:func:`~aeroservo.studies.trim.trim_aircraft`).
+    preload_Nm : constant hinge moment on the roll actuator's surfaces (N m, in the sign of
+        the plant's ``M_<a>_right`` / ``M_<a>_left`` inputs), one for both sides or (right,
+        left); part of the 1-g trim (unequal ones: the asymmetric route).
     """
     from aeroservo.control.design import design_pi
     from aeroservo.studies.flutter import flutter_study
@@ -243,6 +274,7 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
 
     speed = positive_number("speed (m/s)", speed)
     gap, gap_left = _study_gaps(gap_deg)
+    loads = _study_preloads(preload_Nm)
     cmd = math.radians(real_number("aileron_command_deg", aileron_command_deg))
     if plants is None:
         from aeroservo.ase.plants import aircraft_plants
@@ -259,9 +291,11 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
     basis = plants.bases["antisymmetric"]
     k_theta = act.k_nominal - basis.spring(act.spring).stiffness
     gaps = {act.name: gap if gap == gap_left else (gap, gap_left)}
+    equal = gap == gap_left and loads[0] == loads[1]
     trim = trim_aircraft(plants, speed, commands={act.name: cmd}, free_play=gaps,
-                         route="symmetric" if gap == gap_left else "asymmetric",
-                         roll_actuator=act.name, pitch_actuator=pitch_actuator)
+                         route="symmetric" if equal else "asymmetric",
+                         roll_actuator=act.name, pitch_actuator=pitch_actuator,
+                         **_preload_argument(act.name, loads))
     if design is None:
         design = design_pi(plant, k_theta=k_theta, roll_rate=roll_rate, surface=act.name)
     ev = np.linalg.eigvals(plant.A)
@@ -274,18 +308,30 @@ def maneuver_study(plants=None, *, speed: float = DEFAULT_SPEED,
     return ManeuverStudy(plants=plants, speed=speed, gap=gap, aileron_command=cmd,
                          k_theta=k_theta, plant=plant, trim=trim, design=design,
                          disconnected_root_hz=f_dis, disconnected_flutter=flut,
-                         gap_left=gap_left, actuator=act.name, roll_rate=roll_rate)
+                         gap_left=gap_left, actuator=act.name, roll_rate=roll_rate,
+                         preload=loads)
+
+
+def _preload_argument(actuator: str, loads: tuple[float, float]) -> dict:
+    """``preload=`` of :func:`~aeroservo.studies.trim.trim_aircraft` for (right, left)
+    preloads of ``actuator``: none at all when both are zero (the trim built exactly as
+    without preload)."""
+    if loads[0] == 0.0 and loads[1] == 0.0:
+        return {}
+    return {"preload": {actuator: loads[0] if loads[0] == loads[1] else tuple(loads)}}
 
 
 def freeplays(study: ManeuverStudy) -> list[FreePlay]:
     """Eq. (11): each side's free play (its own half-gap) about its trimmed spring
-    deformation; a zero gap is the connected spring (one linear region)."""
+    deformation (the trim with the side's preload), the total law (spring, gap, preload)
+    about the trimmed state; a zero gap is the connected spring (one linear region)."""
     out = []
     for side in SIDES:
         a = _trim_actuator(study, side)
         k = study.key(side)
         out.append(FreePlay.trimmed(f"delta_s_{k}", f"M_{k}", study.k_theta,
-                                    study.gap_of(side), a.delta_s))
+                                    study.gap_of(side), a.delta_s,
+                                    preload=study.preload_of(side)))
     return out
 
 
@@ -333,8 +379,11 @@ def zone_commands(study: ManeuverStudy, linear, input_name: str, side: str = "ri
         raise ModelError(f"trim: the {side} actuator has no free play (zero half-gap); the "
                          "zone commands are defined for a surface with a free-play zone")
     if abs(a.delta_s) <= df:
-        raise ModelError(f"trim: the {side} surface is trimmed inside its free-play zone; the "
-                         "zone commands are defined for a loaded actuator")
+        p = study.preload_of(side)
+        why = (f" (its preload {p:g} N m and the steady hinge moment balance there: the "
+               "actuator carries no load)" if p != 0.0 else "")
+        raise ModelError(f"trim: the {side} surface is trimmed inside its free-play zone"
+                         f"{why}; the zone commands are defined for a loaded actuator")
     sg = math.copysign(1.0, a.delta_s)
     k_ = study.key(side)
     g = _static_gain(linear, input_name, f"delta_s_{k_}")

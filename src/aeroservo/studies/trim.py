@@ -64,6 +64,18 @@ region bookkeeping) or, for a mirrored actuator, a (right, left) pair of them; `
 absent actuator is the connected linear actuator. ``commands`` maps an actuator name to its
 commanded output :math:`\delta_{cmd}` (rad, Eq. 8) or a (right, left) pair; absent ones are
 commanded 0.
+
+Preloads. ``preload`` maps an actuator name to a constant hinge moment :math:`P` (N m, or a
+(right, left) pair) on its surface, in the sign convention of the plants' hinge-moment inputs
+``M_<name>_right`` / ``M_<name>_left`` (positive: the moment that rotates the surface towards
+positive :math:`\delta_a`, the sense of the actuator's own moment
+:math:`-k_\theta(\delta_a - \delta_{cmd})` for a negative deflection): a preload spring or
+a bias moment, present in every region of the law (Eq. 10 with preload P,
+:class:`~aeroservo.nonlinear.FreePlay`), connected or with free play. It is part of the
+trimmed equilibrium: it moves the trimmed spring deformation :math:`\delta_t` (with free
+play, it may hold the surface against one side of its gap, or float it inside), and the
+deviation law of the simulations (Eq. 11, :meth:`~aeroservo.nonlinear.FreePlay.trimmed`) is
+the total law about that state. Absent: 0 (the exact construction without preload).
 """
 
 from __future__ import annotations
@@ -164,20 +176,20 @@ def _data(aircraft, plants, cache, symmetries: Sequence[str]):
                                 symmetries=symmetries)
 
 
-def _number(where: str, value: object, *, gap: bool) -> float | None:
-    """A validated gap (finite >= 0 or None) or command (finite) in rad."""
+def _number(where: str, value: object, *, gap: bool, unit: str = "rad") -> float | None:
+    """A validated gap (finite >= 0 or None) or command / preload (finite) in ``unit``."""
     if value is None and gap:
         return None
     if (isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating)
             or not math.isfinite(value) or (gap and value < 0.0)):
         expected = ("a finite value >= 0 rad, or None (no free play)" if gap
-                    else "a finite number (rad)")
+                    else f"a finite number ({unit})")
         raise ModelError(f"{where} {value!r}: expected {expected}")
     return float(value)
 
 
-def _per_side(aircraft, what: str, values: Mapping[str, SideValue] | None, *, gap: bool
-              ) -> dict[str, tuple]:
+def _per_side(aircraft, what: str, values: Mapping[str, SideValue] | None, *, gap: bool,
+              label: str | None = None, unit: str = "rad") -> dict[str, tuple]:
     """Per actuator, its (right, left) values (mirrored) or (value,) (plane), validated."""
     values = {} if values is None else values
     if not isinstance(values, Mapping):
@@ -188,7 +200,7 @@ def _per_side(aircraft, what: str, values: Mapping[str, SideValue] | None, *, ga
     if unknown:
         raise ModelError(f"trim of aircraft {aircraft.name!r}: {what} for unknown actuator(s) "
                          f"{unknown} (actuators: {names})")
-    label = "free-play half-gap" if gap else "command"
+    label = label or ("free-play half-gap" if gap else "command")
     default = None if gap else 0.0
     out: dict[str, tuple] = {}
     for a in aircraft.actuators:
@@ -200,10 +212,10 @@ def _per_side(aircraft, what: str, values: Mapping[str, SideValue] | None, *, ga
                                  "value, not a (right, left) pair")
             if len(v) != 2:
                 raise ModelError(f"{where} {v!r}: expected one value or a (right, left) pair")
-            out[a.name] = (_number(f"{where} (right)", v[0], gap=gap),
-                           _number(f"{where} (left)", v[1], gap=gap))
+            out[a.name] = (_number(f"{where} (right)", v[0], gap=gap, unit=unit),
+                           _number(f"{where} (left)", v[1], gap=gap, unit=unit))
         else:
-            x = _number(where, v, gap=gap)
+            x = _number(where, v, gap=gap, unit=unit)
             out[a.name] = (x, x) if a.mirrored else (x,)
     return out
 
@@ -227,7 +239,8 @@ def _chosen_controls(aircraft, trim_controls: Sequence[str] | None) -> list:
     return out
 
 
-def _route(aircraft, route: str | None, gaps: dict, cmds: dict, controls: list) -> str:
+def _route(aircraft, route: str | None, gaps: dict, cmds: dict, controls: list,
+           loads: dict) -> str:
     """The route: given, or the symmetric one unless the inputs are asymmetric."""
     why = []
     for a in aircraft.actuators:
@@ -236,8 +249,12 @@ def _route(aircraft, route: str | None, gaps: dict, cmds: dict, controls: list) 
                 why.append(f"unequal right and left half-gaps of {a.name!r}")
             if cmds[a.name][0] != cmds[a.name][1]:
                 why.append(f"unequal right and left commands of {a.name!r}")
+            if loads[a.name][0] != loads[a.name][1]:
+                why.append(f"unequal right and left preloads of {a.name!r}")
         elif "symmetric" not in aircraft.actuator_symmetries(a) and cmds[a.name][0] != 0.0:
             why.append(f"a command of the antisymmetric surface {a.name!r}")
+        elif "symmetric" not in aircraft.actuator_symmetries(a) and loads[a.name][0] != 0.0:
+            why.append(f"a preload of the antisymmetric surface {a.name!r}")
     why += [f"the antisymmetric trim control {t.surface!r}" for t in controls
             if t.symmetry == "antisymmetric"]
     if route is None:
@@ -252,7 +269,8 @@ def _route(aircraft, route: str | None, gaps: dict, cmds: dict, controls: list) 
     return route
 
 
-def _roll_actuator(aircraft, roll_actuator, gaps: dict, cmds: dict) -> str | None:
+def _roll_actuator(aircraft, roll_actuator, gaps: dict, cmds: dict, loads: dict
+                   ) -> str | None:
     """The actuator of the differential command (asymmetric route), or None."""
     if roll_actuator is False:
         return None
@@ -269,7 +287,7 @@ def _roll_actuator(aircraft, roll_actuator, gaps: dict, cmds: dict) -> str | Non
     # the first mirrored actuator with unequal sides, else with free play, else any
     mirrored = [a for a in aircraft.actuators if a.mirrored]
     unequal = [a for a in mirrored if gaps[a.name][0] != gaps[a.name][1]
-               or cmds[a.name][0] != cmds[a.name][1]]
+               or cmds[a.name][0] != cmds[a.name][1] or loads[a.name][0] != loads[a.name][1]]
     with_gap = [a for a in mirrored if any(g is not None for g in gaps[a.name])]
     chosen = unequal or with_gap or mirrored
     return chosen[0].name if chosen else None
@@ -307,7 +325,8 @@ def aircraft_statics(plants_or_aircraft, *, trim_controls: Sequence[str] | None 
                      commands: Mapping[str, SideValue] | None = None,
                      free_play: Mapping[str, SideValue] | None = None,
                      route: Route | None = None, roll_actuator: str | bool | None = None,
-                     cache="default") -> AircraftStatics:
+                     cache="default", preload: Mapping[str, SideValue] | None = None
+                     ) -> AircraftStatics:
     """The modal statics of an aircraft's 1-g level-flight trim (see the module notes).
 
     Parameters
@@ -331,13 +350,16 @@ def aircraft_statics(plants_or_aircraft, *, trim_controls: Sequence[str] | None 
         commands differ, else the first with free play, else the first mirrored one; False:
         no differential command.
     cache : AIC cache of the GAF computation (Aircraft input only).
+    preload : actuator name -> constant hinge moment P on its surface (N m, the sign of the
+        plants' ``M_<name>_<side>`` inputs; module notes), or (right, left) for a mirrored
+        actuator; absent: 0. Unequal sides need the asymmetric route.
 
     Returns
     -------
     AircraftStatics
     """
     return _statics(plants_or_aircraft, trim_controls, commands, free_play, route,
-                    roll_actuator, cache)[0]
+                    roll_actuator, cache, preload=preload)[0]
 
 
 def _pitch_actuator(aircraft, name, route: str, roll: str | None) -> str | None:
@@ -356,15 +378,16 @@ def _pitch_actuator(aircraft, name, route: str, roll: str | None) -> str | None:
 
 
 def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll_actuator,
-             cache, pitch_actuator=None) -> tuple[AircraftStatics, float]:
+             cache, pitch_actuator=None, preload=None) -> tuple[AircraftStatics, float]:
     """The statics and the default density (the plants', else the aircraft's)."""
     aircraft, plants = _resolve(plants_or_aircraft)
     density = float(aircraft.gaf.density if plants is None else plants.density)
     gaps = _per_side(aircraft, "free_play", free_play, gap=True)
     cmds = _per_side(aircraft, "commands", commands, gap=False)
+    loads = _per_side(aircraft, "preload", preload, gap=False, label="preload", unit="N m")
     chosen = _chosen_controls(aircraft, trim_controls)
-    route = _route(aircraft, route, gaps, cmds, chosen)
-    roll = _roll_actuator(aircraft, roll_actuator, gaps, cmds)  # validated on either route
+    route = _route(aircraft, route, gaps, cmds, chosen, loads)
+    roll = _roll_actuator(aircraft, roll_actuator, gaps, cmds, loads)  # validated either way
     if route == "symmetric":
         roll = None
     pitch = _pitch_actuator(aircraft, pitch_actuator, route, roll)
@@ -390,7 +413,8 @@ def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll
         for a in aircraft.actuators_in("symmetric"):
             h = hs[a.name] if a.mirrored else 2.0 * hs[a.name]  # plane: twice the half's
             acts.append(TrimActuator(a.name, phis[a.name], a.k_nominal, cmds[a.name][0],
-                                     gaps[a.name][0], aircraft.half_factor(a), h))
+                                     gaps[a.name][0], aircraft.half_factor(a), h,
+                                     preload=loads[a.name][0]))
         st = StaticModel(Mhh=bs.Mhh, Khh=ks, Q0=qs, controls=controls, gravity=gs,
                          rigid=rs, actuators=tuple(acts), reference_length=L,
                          name=f"{aircraft.name} symmetric half",
@@ -447,7 +471,8 @@ def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll
                 row = np.concatenate([phis[a.name], sign * phia[a.name]])  # Eq. (9)
                 acts.append(TrimActuator(f"{a.name}_{side}", row, a.k_nominal, cmds[a.name][i],
                                          gaps[a.name][i], 0.5,
-                                         hinge_row(hs[a.name], ha[a.name], sign)))
+                                         hinge_row(hs[a.name], ha[a.name], sign),
+                                         preload=loads[a.name][i]))
         else:
             # a surface in the plane: its half model's row, half its spring (input factor
             # 1/2 on the physical moment), twice the half model's hinge moment
@@ -458,7 +483,7 @@ def _statics(plants_or_aircraft, trim_controls, commands, free_play, route, roll
                 row = np.concatenate([np.zeros(ns), phia[a.name]])
                 h = hinge_row(None, ha[a.name], 1.0)
             acts.append(TrimActuator(a.name, row, a.k_nominal, cmds[a.name][0],
-                                     gaps[a.name][0], 0.5, 2.0 * h))
+                                     gaps[a.name][0], 0.5, 2.0 * h, preload=loads[a.name][0]))
     diff = None if roll is None else {f"{roll}_right": 1.0, f"{roll}_left": -1.0}
     st = StaticModel(Mhh=mhh, Khh=khh, Q0=q0, controls=controls, gravity=gravity,
                      rigid=rigid, actuators=tuple(acts), reference_length=L,
@@ -471,7 +496,8 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
                   commands: Mapping[str, SideValue] | None = None,
                   free_play: Mapping[str, SideValue] | None = None,
                   route: Route | None = None, roll_actuator: str | bool | None = None,
-                  pitch_actuator: str | None = None, cache="default") -> TrimResult:
+                  pitch_actuator: str | None = None, cache="default",
+                  preload: Mapping[str, SideValue] | None = None) -> TrimResult:
     """Steady 1-g level-flight trim of an aircraft with actuator free play (Sec. IV of the
     reference paper; the modal statics (T1) of :mod:`aeroservo.analysis.trim` with Eq. 10).
 
@@ -490,6 +516,9 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
         unknown on the symmetric route, for an aircraft trimmed in pitch by an actuated
         surface instead of a kinematic trim control; the result's ``differential`` is then
         that command (rad) and the actuator's ``command`` includes it.
+    preload : actuator name -> constant hinge moment P (N m) on its surface, or (right,
+        left) (module notes: the sign of the plants' hinge-moment inputs); part of the
+        equilibrium, so it moves each actuator's delta_s; absent: 0.
 
     Returns
     -------
@@ -514,7 +543,7 @@ def trim_aircraft(plants_or_aircraft, speed: float, density: float | None = None
     if density is not None:
         positive_number("trim: density (kg/m^3)", density)
     st, default_density = _statics(plants_or_aircraft, trim_controls, commands, free_play,
-                                   route, roll_actuator, cache, pitch_actuator)
+                                   route, roll_actuator, cache, pitch_actuator, preload)
     return trim(st.statics, velocity=speed,
                 density=default_density if density is None else density, attitude="ry",
                 lift="tz", fixed=st.fixed)

@@ -29,8 +29,10 @@ controlling signal :math:`s = \delta_a - \delta_{cmd}` (Eq. 8, the elastic rotat
                       -k_\theta (s - \delta_f) & s > \delta_f \quad\text{(above)}
         \end{cases}
 
-and :math:`M = -k_\theta s` without free play (``gap=None``). In each region the law is
-affine, :math:`M = -k_r (s - c_r)`, so (T1) is linear; :func:`trim` solves it for every
+and :math:`M = -k_\theta s` without free play (``gap=None``), plus in every region the
+actuator's constant preload :math:`P` (``TrimActuator.preload``, N m: a preload spring or bias
+moment; 0 by default). In each region the law is affine, :math:`M = -k_r (s - c_r) + P`, so
+(T1) is linear; :func:`trim` solves it for every
 combination of regions and keeps the combination whose solution lies in its own regions
 (the piecewise-linear equilibrium is exact, no iteration).
 

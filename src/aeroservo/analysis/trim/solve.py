@@ -31,7 +31,7 @@ class ActuatorTrim:
     gap: float | None  #: half-gap delta_f
     delta_t: float  #: total surface position delta_a = delta_cmd + delta_s (hinge rotation)
     delta_s: float  #: elastic rotation relative to the command, s = delta_a - delta_cmd
-    moment: float  #: hinge moment of the actuator on the surface
+    moment: float  #: hinge moment of the actuator on the surface (its preload included)
     aero_hinge_moment: float | None  #: steady aerodynamic hinge moment on the surface
 
     def as_dict(self) -> dict:
@@ -217,9 +217,12 @@ def trim(model: StaticModel, *, velocity: float, density: float, attitude: str =
         a = a0.copy()
         b = b0.copy()
         for act, sg, (_, _, _, k_r, c_r) in zip(acts, sigma, combo, strict=True):
-            # f r M with M = -k_r (r xi - cmd - sigma delta_diff - c_r) moved to the left side
+            # f r M with M = -k_r (r xi - cmd - sigma delta_diff - c_r) + P moved to the left
+            # side (P, the preload, stays on the right)
             a[:, :n] += act.input_factor * k_r * np.outer(act.row, act.row)
             b += act.input_factor * k_r * (act.command + c_r) * act.row
+            if act.preload:  # the constant moment P of every region, a load
+                b += act.input_factor * act.preload * act.row
             if nd:
                 a[:, n + nc] -= act.input_factor * k_r * sg * act.row
         names = tuple(r[0] for r in combo)

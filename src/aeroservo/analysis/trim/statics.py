@@ -122,6 +122,9 @@ class TrimActuator:
         (1 for a half model, 1/2 for the asymmetric assembly of Eq. 9).
     hinge_row : steady aerodynamic hinge moment of the surface per unit dynamic pressure,
         a row over the unknowns :math:`(\xi, \delta_c)` (m^3), optional.
+    preload : constant physical hinge moment :math:`P` on the surface (N m, the sign of
+        :attr:`row`'s rotation), in every region of the law (Eq. 10 with preload): a preload
+        spring or bias moment that holds the surface against one side of its gap.
     """
 
     name: str
@@ -131,6 +134,7 @@ class TrimActuator:
     gap: float | None = None
     input_factor: float = 1.0
     hinge_row: np.ndarray | None = None
+    preload: float = 0.0
 
     def __post_init__(self) -> None:
         owner = f"actuator {self.name!r}"
@@ -160,10 +164,11 @@ class TrimActuator:
                 raise ModelError(f"{owner}: hinge_row must be a finite 1-D array")
             h.setflags(write=False)
             object.__setattr__(self, "hinge_row", h)
+        object.__setattr__(self, "preload", real_number(f"{owner}: preload", self.preload))
 
     def regions(self) -> tuple[tuple[str, float, float, float, float], ...]:
         """(name, lower, upper, slope k_r, centre c_r) of each region of the law
-        :math:`M = -k_r (s - c_r)` for ``lower <= s <= upper``."""
+        :math:`M = -k_r (s - c_r) + P` for ``lower <= s <= upper`` (:attr:`preload` P)."""
         k = self.stiffness
         if self.gap is None:
             return (("linear", -math.inf, math.inf, k, 0.0),)
@@ -172,15 +177,19 @@ class TrimActuator:
                 ("above", d, math.inf, k, d))
 
     def moment(self, s: float) -> float:
-        """Physical hinge moment on the surface (N m) at elastic rotation ``s`` (rad)."""
+        """Physical hinge moment on the surface (N m) at elastic rotation ``s`` (rad),
+        the preload included."""
         if self.gap is None:
-            return -self.stiffness * s
-        d = self.gap
-        if s > d:
-            return -self.stiffness * (s - d)
-        if s < -d:
-            return -self.stiffness * (s + d)
-        return 0.0
+            m = -self.stiffness * s
+        else:
+            d = self.gap
+            if s > d:
+                m = -self.stiffness * (s - d)
+            elif s < -d:
+                m = -self.stiffness * (s + d)
+            else:
+                m = 0.0
+        return m + self.preload if self.preload else m
 
 
 @dataclass(frozen=True, eq=False)

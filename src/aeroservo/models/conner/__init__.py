@@ -64,7 +64,11 @@ Plants. ``plant(V, "disconnected")`` is Eq. (6) of this basis with input ``M_fla
 :math:`M_{flap} = -K_\\beta\\,\\delta_{flap}` (Eq. 10 with zero free play), and the free-play
 system is the disconnected plant with :meth:`ConnerSection.freeplay`,
 :math:`M_{flap} = -K_\\beta(\\beta \\mp \\delta)` outside the gap :math:`|\\beta| \\le \\delta`,
-0 inside. The outputs are ``h`` (m, down), ``alpha``, ``beta`` (rad), their rates
+0 inside; with a flap *preload* :math:`P` (``preload``, N m per metre of span like
+``M_flap`` and every force of the section, positive in the sense of :math:`\beta`: a preload
+spring or bias moment on the flap) :math:`P` is added in every region (Eq. 10 with preload),
+so a large enough :math:`|P|` holds the flap against one side of its gap. The outputs are
+``h`` (m, down), ``alpha``, ``beta`` (rad), their rates
 ``h_dot``, ``alpha_dot``, ``beta_dot`` and ``delta_flap`` (= beta, the free-play element's
 controlling signal).
 

@@ -148,7 +148,10 @@ class TheodorsenHarmonicPlant:
                              "section has no static equilibrium (divergence)") from None
 
     def mean(self) -> tuple[np.ndarray, np.ndarray]:
-        """(H0, 0): no trim, no preload in the plant."""
+        """(H0, 0): no trim and no mean input in the plant; a flap preload is a constant
+        force of the element (``FreePlay.preload``), which reaches the mean through the
+        describing function's mean :math:`F_0` (:mod:`aeroservo.nonlinear.describing`):
+        :math:`b = H_0 F_0(a, b)`."""
         return self._static()[2:].reshape(1, 1), np.zeros(1)
 
     def output_mean(self) -> tuple[np.ndarray, np.ndarray]:

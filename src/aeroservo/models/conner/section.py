@@ -135,12 +135,15 @@ class ConnerSection:
 
         return system_at
 
-    def freeplay(self, gap: float | None = None) -> FreePlay:
-        """The flap free play (Eq. 10): ``FreePlay("delta_flap", "M_flap", K_beta, gap)``,
-        half-gap ``gap`` in rad (default ``params.delta``, 2.12 deg)."""
+    def freeplay(self, gap: float | None = None, preload: float = 0.0) -> FreePlay:
+        """The flap free play (Eq. 10): ``FreePlay("delta_flap", "M_flap", K_beta, gap,
+        preload=preload)``, half-gap ``gap`` in rad (default ``params.delta``, 2.12 deg),
+        ``preload`` a constant hinge moment on the flap in every region (N m per metre of
+        span, the unit of ``M_flap``; positive in the sense of beta; default 0)."""
         g = self.params.delta if gap is None else real_number("gap", gap)
+        p = real_number("preload (flap preload, N m per m of span)", preload)
         return FreePlay(output=f"delta_{FLAP}", input=f"M_{FLAP}",
-                        stiffness=self.params.K_beta, gap=g)
+                        stiffness=self.params.K_beta, gap=g, preload=p)
 
     def initial_state(self, plant: StateSpaceModel, **values: float) -> FloatArray:
         """State vector of ``plant`` with the named displacements or rates set (``h``,
@@ -153,7 +156,7 @@ class ConnerSection:
     def simulate(self, speed: float, *, duration: float = DURATION, dt: float = TIME_STEP,
                  gap: float | None = None, disturbance: float = DISTURBANCE,
                  outputs: Sequence[str] = DOFS, state: ArrayLike | None = None,
-                 return_states: bool = False) -> SimulationResult:
+                 return_states: bool = False, preload: float = 0.0) -> SimulationResult:
         """Free-play time history at ``speed`` (m/s): the disconnected plant closed by
         :meth:`freeplay` (the aircraft's integrator, :func:`~aeroservo.nonlinear.simulate`,
         exact and event-driven), released at rest from :math:`\\alpha(0) =`
@@ -170,7 +173,8 @@ class ConnerSection:
         With no preload the closed loop is positively homogeneous in (state, gap): scaling
         the gap and the initial state by the same factor scales the whole response by it
         (the initial disturbance is given relative to the gap for this reason), so RMS values
-        divided by the gap are independent of it.
+        divided by the gap are independent of it. A preload (``preload`` != 0) breaks this:
+        it is a fixed moment, not scaled with the gap.
 
         Parameters
         ----------
@@ -183,6 +187,9 @@ class ConnerSection:
         state : initial state (finite, the plant's number of states); overrides
             ``disturbance``.
         return_states : also return the states at the output times.
+        preload : constant hinge moment on the flap (N m per metre of span, the unit of
+            ``M_flap``; positive in the sense of beta), in every region of the free play
+            (:meth:`freeplay`); default 0.
         """
         dur = positive_number("duration", duration)
         step = positive_number("dt", dt)
@@ -205,22 +212,25 @@ class ConnerSection:
                                  f"of the disconnected plant), got shape {x0.shape}")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ExtrapolationWarning)
-            return simulate(plant, t, x0, elements=[self.freeplay(g)], outputs=list(outputs),
-                            return_states=return_states)
+            return simulate(plant, t, x0, elements=[self.freeplay(g, preload)],
+                            outputs=list(outputs), return_states=return_states)
 
 
     # ----------------------------------------------------------------------------------------
-    def harmonic_plant(self, speed: float, *, gap: float | None = None, rfa: bool = False
+    def harmonic_plant(self, speed: float, *, gap: float | None = None, rfa: bool = False,
+                       preload: float = 0.0
                        ) -> TheodorsenHarmonicPlant | StateSpaceHarmonicPlant:
         """The disconnected section at ``speed`` (m/s) closed by :meth:`freeplay` (half-gap
-        ``gap`` rad, default ``params.delta``), as a harmonic-balance plant
+        ``gap`` rad, default ``params.delta``; flap ``preload`` N m per metre of span, default
+        0: a constant force of the element, which the mean of the dual-input describing
+        function carries, :mod:`aeroservo.nonlinear.describing`), as a harmonic-balance plant
         (:class:`~aeroservo.analysis.harmonic.HarmonicPlant`): on the exact Theodorsen matrix
         (:class:`~aeroservo.models.conner.harmonic.TheodorsenHarmonicPlant`), or with
         ``rfa=True`` on the rational approximation, i.e. the frequency response
         :math:`C(i\\omega I - A)^{-1}B + D` of :meth:`plant` ``(speed, "disconnected")``
         (:class:`~aeroservo.analysis.harmonic.StateSpaceHarmonicPlant`). Outputs ``h``,
         ``alpha``, ``beta``."""
-        fp = self.freeplay(gap)
+        fp = self.freeplay(gap, preload)
         if rfa:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ExtrapolationWarning)

@@ -32,13 +32,17 @@ Schema of the ``[map]`` table (examples: ``examples/conner_map.toml``,
 
 Aircraft case files (every table of :mod:`aeroservo.studies.case_file`, one speed) sweep the
 keys ``flight.speed`` (m/s), ``flight.density`` (kg/m^3), ``freeplay.right_deg``,
-``freeplay.left_deg``, ``trim.aileron_command_deg`` (deg), ``controller.kp``,
-``controller.ki`` (fixed gains only), written as dotted keys of ``[map.axes]``
-(``flight.speed = {...}``). The built-in case schema has no preload, so there is no preload
-axis. The Conner section (``[model] name = "conner1997"``, optionally ``parameters = FILE``)
-sweeps ``speed_mps`` or ``speed_ratio`` (U/U_F with U_F = ``[map] reference_speed_mps``,
-default the model's own linear flutter speed), ``gap_deg``, ``disturbance`` (alpha(0) over the
-half-gap) and ``density_kgpm3``; ``[map.fixed]`` sets those that are not swept.
+``freeplay.left_deg``, ``freeplay.preload_right_Nm``, ``freeplay.preload_left_Nm`` (N m:
+the constant hinge moments on the free-play actuator's surfaces, in the sign of the plant's
+``M_<a>_right`` / ``M_<a>_left`` inputs, part of the 1-g trim; any finite value),
+``trim.aileron_command_deg`` (deg), ``controller.kp``, ``controller.ki`` (fixed gains
+only), written as dotted keys of ``[map.axes]`` (``flight.speed = {...}``). The Conner
+section (``[model] name = "conner1997"``, optionally ``parameters = FILE``) sweeps
+``speed_mps`` or ``speed_ratio`` (U/U_F with U_F = ``[map] reference_speed_mps``, default the
+model's own linear flutter speed), ``gap_deg``, ``preload_Nmpm`` (a constant hinge moment
+on the flap, N m per metre of span like the section's every force, the sign of its
+``M_flap`` input; default 0), ``disturbance`` (alpha(0) over the half-gap) and
+``density_kgpm3``; ``[map.fixed]`` sets those that are not swept.
 """
 
 from aeroservo.studies.lco_map.axes import Axis, AxisRule

@@ -1,6 +1,6 @@
 """An aircraft case file (:mod:`aeroservo.studies.case_file`) as the target of an LCO map: its
-axes are keys of the case (airspeed, density, the free play of each side, the trim command,
-fixed controller gains) and each point is the case with those keys replaced, run as
+axes are keys of the case (airspeed, density, the free play and the preload of each side,
+the trim command, fixed controller gains) and each point is the case with those keys replaced, run as
 ``aeroservo run`` runs it (plants, 1-g trim, controller, scenario or command:
 :mod:`aeroservo.studies.cases`)."""
 
@@ -36,6 +36,10 @@ AIRCRAFT_AXES: dict[str, AxisRule] = {r.name: r for r in (
              description="free-play half-gap of the right actuator"),
     AxisRule("freeplay.left_deg", "deg", minimum=0.0, maximum=MAX_ANGLE_DEG,
              description="free-play half-gap of the left actuator"),
+    AxisRule("freeplay.preload_right_Nm", "N m", description="preload (constant hinge "
+             "moment, the sign of the plant's M_<a>_right) on the right surface"),
+    AxisRule("freeplay.preload_left_Nm", "N m", description="preload (constant hinge "
+             "moment, the sign of the plant's M_<a>_left) on the left surface"),
     AxisRule("trim.aileron_command_deg", "deg", minimum=-MAX_ANGLE_DEG,
              maximum=MAX_ANGLE_DEG, description="symmetric command of the free-play "
              "actuator in the 1-g trim"),
@@ -46,6 +50,8 @@ AIRCRAFT_AXES: dict[str, AxisRule] = {r.name: r for r in (
 )}
 _FIELDS = {"flight.speed": "speeds", "flight.density": "density",
            "freeplay.right_deg": "gap_right_deg", "freeplay.left_deg": "gap_left_deg",
+           "freeplay.preload_right_Nm": "preload_right_Nm",
+           "freeplay.preload_left_Nm": "preload_left_Nm",
            "trim.aileron_command_deg": "aileron_command_deg", "controller.kp": "kp",
            "controller.ki": "ki"}
 

@@ -1,5 +1,6 @@
 """The Conner section (:mod:`aeroservo.models.conner`) as the target of an LCO map: its axes
-(airspeed or speed ratio U/U_F, free-play half-gap, initial disturbance, air density) and the
+(airspeed or speed ratio U/U_F, free-play half-gap, flap preload, initial disturbance, air
+density) and the
 free-play simulation of one point (:meth:`~aeroservo.models.conner.ConnerSection.simulate`'s
 set-up: the disconnected plant closed by the flap free play, released from
 alpha(0) = disturbance x gap)."""
@@ -28,6 +29,8 @@ CONNER_AXES: dict[str, AxisRule] = {r.name: r for r in (
              description="airspeed over the reference flutter speed U/U_F"),
     AxisRule("gap_deg", "deg", maximum=MAX_ANGLE_DEG, positive=True,
              description="free-play half-gap of the flap"),
+    AxisRule("preload_Nmpm", "N m/m", description="preload of the flap: a constant hinge "
+             "moment per metre of span, positive in the sense of beta"),
     AxisRule("disturbance", "-", minimum=-1e6, maximum=1e6, nonzero=True,
              description="initial pitch over the half-gap, alpha(0)/delta"),
     AxisRule("density_kgpm3", "kg/m^3", maximum=MAX_DENSITY, positive=True,
@@ -59,7 +62,7 @@ class ConnerTarget:
     reference_speed : U_F of the ``speed_ratio`` axis, m/s.
     fixed : the inputs that are not swept (names of :data:`CONNER_AXES`); the speed (either
         one) must be given here or be an axis; ``gap_deg`` defaults to the model's half-gap,
-        ``disturbance`` to :data:`~aeroservo.models.conner.DISTURBANCE`, ``density_kgpm3``
+        ``preload_Nmpm`` to 0, ``disturbance`` to :data:`~aeroservo.models.conner.DISTURBANCE`, ``density_kgpm3``
         to the model's.
     """
 
@@ -112,19 +115,20 @@ class ConnerTarget:
                              f"or a fixed input (got {speeds or 'none'})")
 
     def inputs(self, point: Mapping[str, float]) -> dict[str, float]:
-        """Every input of the case at ``point``: speed (m/s), gap (rad), disturbance,
-        density (kg/m^3)."""
+        """Every input of the case at ``point``: speed (m/s), gap (rad), preload (N m per m
+        of span), disturbance, density (kg/m^3)."""
         p = {**dict(self.fixed), **point}
         speed = p["speed_mps"] if "speed_mps" in p else p["speed_ratio"] * self.reference_speed
         return {"speed": float(speed),
                 "gap": math.radians(p["gap_deg"]) if "gap_deg" in p else self.parameters.delta,
+                "preload": float(p.get("preload_Nmpm", 0.0)),
                 "disturbance": float(p.get("disturbance", DISTURBANCE)),
                 "density": float(p.get("density_kgpm3", self.parameters.rho))}
 
     def simulation(self, point: Mapping[str, float], *, duration: float | None,
                    time_step: float | None) -> SimulationSetup:
         """The free-play simulation at ``point``: the disconnected plant at the point's speed
-        and density, the flap free play of its gap, released at rest from
+        and density, the flap free play of its gap and preload, released at rest from
         alpha(0) = disturbance x gap; ``duration`` (default
         :data:`~aeroservo.models.conner.DURATION`) in steps of ``time_step`` (default
         :data:`~aeroservo.models.conner.TIME_STEP`)."""
@@ -143,5 +147,5 @@ class ConnerTarget:
         plant = section.plant(x["speed"], "disconnected")
         x0 = section.initial_state(plant, alpha=x["disturbance"] * x["gap"])
         return SimulationSetup(system=plant, t=t, x0=x0,
-                               elements=[section.freeplay(x["gap"])])
+                               elements=[section.freeplay(x["gap"], x["preload"])])
 
