@@ -21,8 +21,9 @@ def run_case_command(
     """Run a user's study from a case file.
 
     Model (built-in or model file), flight condition(s) (m/s, kg/m^3), free-play
-    half-gaps (deg) and preloads (N m), trim aileron command (deg), PI controller (fixed gains or automatic design with margins in dB and deg), a scenario or
-    a command history (s, rad/s or deg), duration (s) and output rate (Hz), signals to write.
+    half-gaps (deg) and preloads (N m), trim aileron command (deg), PI controller (fixed
+    gains or automatic design with margins in dB and deg), a scenario or a command history
+    (s, rad/s or deg), duration (s) and output rate (Hz), signals to write.
     The whole file is checked first (unknown keys and bad values: one message naming the key
     and its line, exit 2, nothing written). Writes into --out, atomically and only when every
     run succeeded: summary.json (trim, controller and margins, LCO of each aileron's spring

@@ -85,8 +85,8 @@ zero gap is the connected spring on that side; free play is simulated when eithe
 law (Eq. 10 with preload P, :class:`~aeroservo.nonlinear.FreePlay`): a preload spring or a
 bias moment that holds a surface against one side of its gap. Their sign is that of the
 plant's hinge-moment inputs ``M_<a>_right`` / ``M_<a>_left`` (the actuator's own moment is
-:math:`-k_\theta\,\delta_s`: a positive preload pushes the surface towards positive
-:math:`\delta_s`, i.e. it loads the actuator as a negative spring deformation would). The
+:math:`-k_\\theta\\,\\delta_s`: a positive preload pushes the surface towards positive
+:math:`\\delta_s`, i.e. it loads the actuator as a negative spring deformation would). The
 1-g trim includes them (a preload moves the trimmed spring deformation; unequal sides take
 the asymmetric route with its differential command), and each side's free play of the
 simulation is its total law about that trimmed state (Eq. 11). A preload may also float a

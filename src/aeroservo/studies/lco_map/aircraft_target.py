@@ -1,7 +1,7 @@
 """An aircraft case file (:mod:`aeroservo.studies.case_file`) as the target of an LCO map: its
 axes are keys of the case (airspeed, density, the free play and the preload of each side,
-the trim command, fixed controller gains) and each point is the case with those keys replaced, run as
-``aeroservo run`` runs it (plants, 1-g trim, controller, scenario or command:
+the trim command, fixed controller gains) and each point is the case with those keys
+replaced, run as ``aeroservo run`` runs it (plants, 1-g trim, controller, scenario or command:
 :mod:`aeroservo.studies.cases`)."""
 
 from __future__ import annotations

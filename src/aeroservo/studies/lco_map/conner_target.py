@@ -62,8 +62,8 @@ class ConnerTarget:
     reference_speed : U_F of the ``speed_ratio`` axis, m/s.
     fixed : the inputs that are not swept (names of :data:`CONNER_AXES`); the speed (either
         one) must be given here or be an axis; ``gap_deg`` defaults to the model's half-gap,
-        ``preload_Nmpm`` to 0, ``disturbance`` to :data:`~aeroservo.models.conner.DISTURBANCE`, ``density_kgpm3``
-        to the model's.
+        ``preload_Nmpm`` to 0, ``disturbance`` to
+        :data:`~aeroservo.models.conner.DISTURBANCE`, ``density_kgpm3`` to the model's.
     """
 
     parameters: ConnerParameters
