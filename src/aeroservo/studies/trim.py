@@ -67,11 +67,12 @@ commanded 0.
 
 Preloads. ``preload`` maps an actuator name to a constant hinge moment :math:`P` (N m, or a
 (right, left) pair) on its surface, in the sign convention of the plants' hinge-moment inputs
-``M_<name>_right`` / ``M_<name>_left`` (positive: the moment that rotates the surface towards
-positive :math:`\delta_a`, the sense of the actuator's own moment
-:math:`-k_\theta(\delta_a - \delta_{cmd})` for a negative deflection): a preload spring or
-a bias moment, present in every region of the law (Eq. 10 with preload P,
-:class:`~aeroservo.nonlinear.FreePlay`), connected or with free play. It is part of the
+``M_<name>_right`` / ``M_<name>_left`` (positive in the sense of positive :math:`\delta_a`;
+the actuator's own moment is :math:`-k_\theta(\delta_a - \delta_{cmd})`, so a positive
+preload raises the trimmed :math:`\delta_s` of a connected actuator by :math:`P/k_\theta`
+where the surface stays put): a preload spring or a bias moment, present in every region of
+the law (Eq. 10 with preload P, :class:`~aeroservo.nonlinear.FreePlay`), connected or with
+free play. It is part of the
 trimmed equilibrium: it moves the trimmed spring deformation :math:`\delta_t` (with free
 play, it may hold the surface against one side of its gap, or float it inside), and the
 deviation law of the simulations (Eq. 11, :meth:`~aeroservo.nonlinear.FreePlay.trimmed`) is
