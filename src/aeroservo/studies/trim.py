@@ -72,11 +72,11 @@ the actuator's own moment is :math:`-k_\theta(\delta_a - \delta_{cmd})`, so a po
 preload raises the trimmed :math:`\delta_s` of a connected actuator by :math:`P/k_\theta`
 where the surface stays put): a preload spring or a bias moment, present in every region of
 the law (Eq. 10 with preload P, :class:`~aeroservo.nonlinear.FreePlay`), connected or with
-free play. It is part of the
-trimmed equilibrium: it moves the trimmed spring deformation :math:`\delta_t` (with free
-play, it may hold the surface against one side of its gap, or float it inside), and the
-deviation law of the simulations (Eq. 11, :meth:`~aeroservo.nonlinear.FreePlay.trimmed`) is
-the total law about that state. Absent: 0 (the exact construction without preload).
+free play. It is part of the trimmed equilibrium: it moves the trimmed spring deformation
+:math:`\delta_t` (with free play, it may hold the surface against one side of its gap, or
+float it inside), and the deviation law of the simulations (Eq. 11,
+:meth:`~aeroservo.nonlinear.FreePlay.trimmed`) is the total law about that state. Absent: 0
+(the exact construction without preload).
 """
 
 from __future__ import annotations
