@@ -195,16 +195,17 @@ def _check(speed: float, solution, signal: str, t: np.ndarray, y: np.ndarray) ->
                       end_frequency_hz=f1, duration=float(t[-1]), lco=lco)
 
 
-def confirm_conner_cycle(section, solution, speed: float, *, gap: float | None = None
-                         ) -> CycleCheck:
+def confirm_conner_cycle(section, solution, speed: float, *, gap: float | None = None,
+                         preload: float = 0.0) -> CycleCheck:
     """The Conner section's cycle ``solution`` (a one-harmonic
     :class:`~aeroservo.analysis.harmonic.HarmonicSolution` of its flap free play, half-gap
-    ``gap`` rad, default the model's) at ``speed`` (m/s), simulated from the cycle on the
-    section's RFA plant (module notes)."""
+    ``gap`` rad, default the model's, flap preload ``preload`` N m/m) at ``speed`` (m/s),
+    simulated from the cycle on the section's RFA plant (module notes)."""
     t = run_times(solution.frequency_hz, solution.growth_rate)
-    signal = section.freeplay(gap).output
+    signal = section.freeplay(gap, preload).output
     res = section.simulate(speed, duration=float(t[-1]), dt=float(t[1] - t[0]), gap=gap,
-                           state=section.cycle_state(solution, speed), outputs=(signal,))
+                           preload=preload, state=section.cycle_state(solution, speed),
+                           outputs=(signal,))
     return _check(speed, solution, signal, np.asarray(res.t), np.asarray(res[signal]))
 
 
