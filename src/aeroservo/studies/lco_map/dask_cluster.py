@@ -42,6 +42,13 @@ LOCAL_CLUSTER_CONFIG: dict[str, object] = {
     "distributed.admin.system-monitor.gil.enabled": False,
     # the nannies' memory poll, ten times a second by default (the memory limits still act)
     "distributed.worker.memory.monitor-interval": "1s",
+    # the environment of the spawned workers without dask's MALLOC_TRIM_THRESHOLD_=65536: a
+    # fixed trim threshold switches off glibc's dynamic mmap threshold, so every temporary
+    # array above 128 kB is mapped, faulted in page by page and unmapped again. Measured
+    # (100 Conner cases, 1 worker): 9,550-11,074 minor page faults with it, 342 without
+    # (the pool's worker: 155), and the task's CPU time 4-7 % above the pool's without it.
+    "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1,
+                                            "OPENBLAS_NUM_THREADS": 1},
 }
 
 
