@@ -134,3 +134,17 @@ def uav_test_rfas(uav_test_gafs):
                                   constraints=Constraints(steady=True))
         out[sym] = (_uav().plant_basis(sym), rfa, g)
     return out
+
+
+# -- parallel runs (pytest-xdist: ``-n 2``, ``--dist loadgroup`` from the addopts) ---------------
+
+@pytest.hookimpl(tryfirst=True)  # before xdist's own hook, which reads the groups
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Each test module is one unit of work for pytest-xdist's ``loadgroup`` scheduler (the
+    module's tests run in order in one worker, its module-scoped fixtures are computed once),
+    unless a test names its own ``xdist_group``: tests that share a heavy result cached in
+    the module (one validation case's rows) or that must not run beside each other. Without
+    ``-n`` the marks have no effect."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))

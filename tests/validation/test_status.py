@@ -127,11 +127,18 @@ def results(case: str) -> dict[str, object]:
     return out
 
 
+def _one_worker(case: str) -> pytest.MarkDecorator:
+    """Under pytest-xdist every test of one case runs in one worker, so that the case, cached
+    per process by :func:`results`, runs once in the session (the cases themselves spread
+    over the workers)."""
+    return pytest.mark.xdist_group(f"validate-{case}")
+
+
 def _params():
     for (case, quantity), status in EXPECTED.items():
-        marks = ()
+        marks = [_one_worker(case)]
         if status not in (PASS, UNJUDGED):
-            marks = (pytest.mark.xfail(strict=True, reason=status),)
+            marks.append(pytest.mark.xfail(strict=True, reason=status))
         yield pytest.param(case, quantity, status, id=f"{case}-{quantity}", marks=marks)
 
 
@@ -139,7 +146,7 @@ def test_every_case_is_pinned():
     assert {c for c, _ in EXPECTED} == set(CASES)
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", [pytest.param(c, marks=_one_worker(c)) for c in sorted(CASES)])
 def test_every_quantity_is_pinned(case):
     assert set(results(case)) == {q for c, q in EXPECTED if c == case}
 
