@@ -52,7 +52,9 @@ def demo(
             progress.console.print(f"  {label}: {seconds:.1f} s")
 
         res = run_demo(out, on_start=start, on_end=end, model=model)
+    # one line however long the paths (rich would break it at the console's width, between or
+    # inside the paths, e.g. under a deep temporary folder): the terminal wraps it for display
     con.print(f"total {time.perf_counter() - t_start:.1f} s; report: {res.report_path}; "
-              f"results: {res.results_path}")
+              f"results: {res.results_path}", soft_wrap=True)
     for line in summary_lines(res):
         con.print(line, soft_wrap=True)
