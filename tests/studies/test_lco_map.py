@@ -247,21 +247,31 @@ def test_killed_dask_worker_rerun_identical(long_map, tmp_path):
 def test_interrupt_then_resume_identical(long_map, tmp_path):
     """A KeyboardInterrupt after three chunks stops the pool; the cases finished by then (the
     three, and any the worker stored meanwhile) are in the store, no netCDF is written, and
-    --resume computes only the others and gives the identical map."""
+    --resume computes only the others and gives the identical map.
+
+    The worker runs ahead of this process (every chunk is submitted at once): on a loaded
+    machine (other tests beside it) it can store all eight cases before the interrupt stops
+    the pool, which leaves nothing to resume. That attempt is repeated in a new folder (at most
+    three attempts), with the same checks."""
     spec, direct = long_map
-    seen = []
+    for attempt in range(3):
+        out = tmp_path / f"out{attempt}"
+        seen = []
 
-    def progress(p):
-        seen.append(p.done)
-        if len(seen) == 3:
-            raise KeyboardInterrupt
+        def progress(p, seen=seen):
+            seen.append(p.done)
+            if len(seen) == 3:
+                raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
-        run_map(spec, tmp_path / "out", executor=ProcessPool(1), chunk=1, progress=progress)
-    assert not (tmp_path / "out" / "map.nc").exists()
-    stored = len(list((tmp_path / "out" / "cases").glob("*.npz")))
-    assert 3 <= stored < 8
-    m = run_map(spec, tmp_path / "out", executor=ProcessPool(1), resume=True)
+        with pytest.raises(KeyboardInterrupt):
+            run_map(spec, out, executor=ProcessPool(1), chunk=1, progress=progress)
+        assert not (out / "map.nc").exists()
+        stored = len(list((out / "cases").glob("*.npz")))
+        assert 3 <= stored <= 8
+        if stored < 8:
+            break
+    assert stored < 8, "the worker finished every case before the interrupt, three times"
+    m = run_map(spec, out, executor=ProcessPool(1), resume=True)
     assert m.reused == stored and m.computed == 8 - stored
     _same_as_direct(m.dataset, spec, direct)
 
