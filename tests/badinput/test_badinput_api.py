@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from promise import hostile_arrays, hostile_floats
 
@@ -98,6 +98,8 @@ def _section():
 @given(velocity=st.one_of(hostile_floats(), st.complex_numbers()),
        density=st.one_of(hostile_floats(), st.complex_numbers()),
        damping=st.one_of(hostile_arrays(), hostile_floats()))
+# found by hypothesis 6.177 in a fresh install: k = omega L / V overflowed to a warning
+@example(velocity=5e-324, density=1e308, damping=0.0)
 def test_plant_builder_arguments(velocity, density, damping):
     s = _section()
     out = _calls(aeroelastic_plant, s.basis, s.rfa, velocity=velocity, density=density,

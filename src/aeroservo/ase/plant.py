@@ -193,17 +193,20 @@ def aeroelastic_plant(
     k_fit = float(np.max(rfa.k)) if k_max is None else float(k_max)
     omega = np.sort(2 * np.pi * np.abs(basis.frequencies))
     elastic = omega[omega > 2 * np.pi * 1e-3]
-    if elastic.size and elastic[0] * L / velocity > k_fit * (1 + 1e-9):
+    with np.errstate(over="ignore"):  # a speed near 0 gives k = inf: beyond any range
+        k_low = elastic[0] * L / velocity if elastic.size else 0.0
+        k_high = omega[-1] * L / velocity
+    if elastic.size and k_low > k_fit * (1 + 1e-9):
         raise ModelError(
             f"{name}: at {velocity:g} m/s even the lowest elastic mode "
-            f"({elastic[0] / 2 / np.pi:.3g} Hz) has k = {elastic[0] * L / velocity:.3g}, beyond "
+            f"({elastic[0] / 2 / np.pi:.3g} Hz) has k = {k_low:.3g}, beyond "
             "the rational approximation's "
             f"range k <= {k_fit:.3g}: the speed is outside the RFA's reduced-frequency range"
         )
-    if omega[-1] * L / velocity > k_fit * (1 + 1e-9):
+    if k_high > k_fit * (1 + 1e-9):
         warnings.warn(
             f"{name}: at {velocity:g} m/s the highest mode ({omega[-1] / 2 / np.pi:.3g} Hz) has "
-            f"k = {omega[-1] * L / velocity:.3g}, beyond the fitted k <= {k_fit:.3g} "
+            f"k = {k_high:.3g}, beyond the fitted k <= {k_fit:.3g} "
             "(extrapolated aerodynamics)", ExtrapolationWarning, stacklevel=2)
 
     a0, a1, a2 = rfa.A0, rfa.A1, rfa.A2
