@@ -8,9 +8,9 @@ and the netCDF file as in a real sweep (the wall time includes starting the work
 shared machine the load changes over minutes, so the map is run in ``--rounds`` parts
 (slices of the speeds; default 4), the pool and dask alternating in each part in ABBA
 order, and each engine's seconds are the sum over the parts (each part starts its own
-executor, so the start-up is paid ``rounds`` times by both). The baseline is the first
-part's cases computed serially in this process without any executor (the chunk function
-itself, on at most 1,000 cases), and every run's map must be bit-identical to the first run
+executor, so the start-up is paid ``rounds`` times by both). The baseline is at most 1,000
+cases spread over the map computed serially in this process without any executor (the
+chunk function itself), and every run's map must be bit-identical to the first run
 of its part. Targets: the 1 -> 2 speed-up printed; dask within 15 % of the pool.
 
     python benchmarks/lco_map.py [--cases N] [--rounds R] [--json]
@@ -55,8 +55,8 @@ gap_deg = {{ start = 0.5, stop = 2.5, num = {n_gap} }}
 
 def _grid(n_cases: int) -> tuple[np.ndarray, int]:
     """The speed ratios (0.1-0.9) and the number of gaps of a map of about ``n_cases``."""
-    n_speed = min(n_cases, 100)
-    n_gap = max(1, math.ceil(n_cases / n_speed))
+    n_speed = max(1, min(n_cases // 2, 100))
+    n_gap = max(2, math.ceil(n_cases / n_speed))
     return np.linspace(0.1, 0.9, n_speed), n_gap
 
 
@@ -66,9 +66,12 @@ def _spec(speeds: np.ndarray, n_gap: int, path: Path):
     return read_map(path)
 
 
-def _serial(spec, limit: int) -> dict:
-    job = MapJob.of(spec)
-    cs = cases(spec)[:limit]
+def _serial(specs, limit: int) -> dict:
+    """At most ``limit`` cases spread evenly over the whole map (every part, every speed:
+    the cost of a case grows with the speed), computed in this process."""
+    job = MapJob.of(specs[0])
+    every = [c for sp in specs for c in cases(sp)]
+    cs = every[::max(1, math.ceil(len(every) / limit))]
     run_chunk(job, [cs[0].point])  # warm-up: the section, the compiled kernel
     t0 = time.perf_counter()
     with single_thread_blas():
@@ -102,7 +105,7 @@ def main() -> None:
         d = Path(tmp)
         specs = [_spec(p, n_gap, d / f"part{i}.toml") for i, p in enumerate(parts)]
         n_cases = sum(sp.n_cases for sp in specs)
-        baseline = _serial(specs[0], min(specs[0].n_cases, 1000))
+        baseline = _serial(specs, 1000)
         baseline["load_average"] = os.getloadavg()[0]
         totals: dict = {}
         reference: dict[int, object] = {}  # part -> its first map (every run must equal it)
