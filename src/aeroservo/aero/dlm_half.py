@@ -27,7 +27,7 @@ from aeroservo.aero.dlm_kernel import Progress, neg_inverse, resolve_implementat
 from aeroservo.aero.geometry import BoxGrid
 from aeroservo.errors import ModelError
 
-__all__ = ["HalfModelAIC", "full_span_qjj", "half_model_qjj"]
+__all__ = ["HalfModelAIC", "freeze", "full_span_qjj", "half_model_qjj"]
 
 #: the records keep the logger of :mod:`aeroservo.aero.dlm`
 _LOG = logging.getLogger("aeroservo.aero.dlm")
@@ -36,6 +36,26 @@ _LOG = logging.getLogger("aeroservo.aero.dlm")
 def _frozen(a: np.ndarray) -> np.ndarray:
     a = np.array(a, copy=True)
     a.setflags(write=False)
+    return a
+
+
+def _read_only(a: np.ndarray) -> bool:
+    """True if no array in ``a``'s chain of bases (``a`` itself, the array it views, ...)
+    is writeable, i.e. ``a``'s data cannot be changed through any of them."""
+    while isinstance(a, np.ndarray):
+        if a.flags.writeable:
+            return False
+        a = a.base
+    return True
+
+
+def freeze(a: np.ndarray) -> np.ndarray:
+    """Make ``a`` and every array it views read-only (in place; returns ``a``): for arrays
+    private to the caller, which :class:`HalfModelAIC` then keeps without a copy."""
+    b = a
+    while isinstance(b, np.ndarray):
+        b.setflags(write=False)
+        b = b.base
     return a
 
 
@@ -85,10 +105,10 @@ class HalfModelAIC:
                 raise ModelError(
                     f"HalfModelAIC.{name}: expected shape {(k.size, n, n)}, got {q.shape}"
                 )
-            # a private read-only complex128 copy, unless ``q`` already is one (an array that
-            # owns its data and is read-only, e.g. just loaded from the cache): the matrices
-            # reach 1 GB on a fine mesh, and each copy costs seconds
-            if not (q.dtype == np.complex128 and q.base is None and not q.flags.writeable):
+            # a private read-only complex128 copy, unless ``q`` already is one (read-only
+            # through every array it views, e.g. just computed or loaded from the cache):
+            # the matrices reach 1 GB on a fine mesh, and each copy costs seconds
+            if not (q.dtype == np.complex128 and _read_only(q)):
                 q = np.array(q, dtype=np.complex128, copy=True)
                 q.setflags(write=False)
             object.__setattr__(self, name, q)
@@ -219,7 +239,8 @@ def half_model_qjj(
         _LOG.debug("half-model AICs (aeroservo kernel): %d boxes (%d full span), M = %g, "
                    "%d k", n, full.n, m, k.size)
         weight = np.where(side == 1, 1.0, 0.5)
-        return HalfModelAIC(k, length, m, q_sym, q_anti, weight, side.copy(), method)
+        return HalfModelAIC(k, length, m, freeze(q_sym), freeze(q_anti), weight, side.copy(),
+                            method)
     steady = method._steady(full, m)
 
     q_sym = np.zeros((k.size, n, n), dtype=np.complex128)
@@ -236,7 +257,8 @@ def half_model_qjj(
         if progress is not None:
             progress(i + 1, k.size)
     weight = np.where(side == 1, 1.0, 0.5)
-    return HalfModelAIC(k, length, m, q_sym, q_anti, weight, side.copy(), method)
+    return HalfModelAIC(k, length, m, freeze(q_sym), freeze(q_anti), weight, side.copy(),
+                        method)
 
 
 def full_span_qjj(

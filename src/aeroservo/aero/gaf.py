@@ -34,7 +34,7 @@ import numpy as np
 from aeroservo._blas import single_thread_blas
 from aeroservo.aero.cache import AICCache, hash_arrays, resolve_cache
 from aeroservo.aero.dlm import DoubletLattice
-from aeroservo.aero.dlm_half import HalfModelAIC, full_span_qjj, half_model_qjj
+from aeroservo.aero.dlm_half import HalfModelAIC, freeze, full_span_qjj, half_model_qjj
 from aeroservo.aero.dlm_kernel import Progress, implementation_tag, resolve_implementation
 from aeroservo.aero.geometry import AeroModel, BoxGrid
 from aeroservo.aero.spline import BeamSpline, SurfaceSpline, spline_matrices
@@ -149,7 +149,7 @@ def cached_half_model_aic(
         hit = cache.load(key, fields=(*array_fields, "reference_length", "mach"))
         if hit is not None:
             for f in ("symmetric", "antisymmetric"):  # private arrays: kept without a copy
-                hit[f].setflags(write=False)
+                freeze(hit[f])
             return HalfModelAIC(
                 **{f: hit[f] for f in array_fields},
                 reference_length=float(hit["reference_length"]),

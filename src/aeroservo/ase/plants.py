@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import logging
+import time
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -29,7 +30,13 @@ import numpy as np
 
 from aeroservo._blas import single_thread_blas
 from aeroservo.aero.cache import AICCache, hash_arrays, resolve_cache, source_fingerprint
-from aeroservo.aero.gaf import GAF, generalized_aero_forces
+from aeroservo.aero.dlm_half import HalfModelAIC
+from aeroservo.aero.gaf import (
+    DEFAULT_METHOD,
+    GAF,
+    cached_half_model_aic,
+    generalized_aero_forces,
+)
 from aeroservo.ase.aircraft import SYMMETRIES, Actuator, Aircraft, sensor_accelerations
 from aeroservo.ase.aircraft import node_outputs as sensor_outputs
 from aeroservo.ase.asymmetric import ActuatorPort, asymmetric_plant, asymmetric_response
@@ -53,7 +60,8 @@ from aeroservo.structure.symmetry import Symmetry
 
 __all__ = ["RFA_KINDS", "AircraftPlants", "aircraft_gafs", "aircraft_loads", "aircraft_plants",
            "configurations",
-           "disconnected_set", "fit_rfa", "rfa_methods", "rfa_weights"]
+           "disconnected_set", "fit_rfa", "half_model_aic", "rfa_methods", "rfa_weights",
+           "station_load_gafs"]
 
 RfaKind = Literal["flutter", "roger", "minimum_state"]
 RFA_KINDS: tuple[str, ...] = ("flutter", "roger", "minimum_state")
@@ -122,25 +130,60 @@ def fit_rfa(gaf: GAF, method, weights: str = "relative", *, floor: float = 0.2,
     return fit
 
 
+def half_model_aic(aircraft: Aircraft, k: Sequence[float] | None = None, cache="default",
+                   progress: Callable[[int, int], None] | None = None
+                   ) -> tuple[HalfModelAIC, bool, float]:
+    """The half-model AICs behind every GAF of ``aircraft`` at the reduced frequencies ``k``
+    (default the aircraft's), through the AIC cache: ``(aic, cache_hit, seconds)``. Fetched
+    once and passed to the GAFs of both half models (``aic=`` of
+    :func:`~aeroservo.aero.gaf.generalized_aero_forces`), they are not read from the cache
+    (about 1 GB for the built-in UAV) once per GAF."""
+    kk = aircraft.gaf.reduced_frequencies if k is None else k
+    t0 = time.perf_counter()
+    with single_thread_blas():
+        aic, hit = cached_half_model_aic(aircraft.aero.grid(), aircraft.gaf.mach,
+                                         np.asarray(kk, dtype=float),
+                                         aircraft.aero.reference_length, DEFAULT_METHOD,
+                                         resolve_cache(cache), progress=progress)
+    return aic, hit, time.perf_counter() - t0
+
+
 def aircraft_gafs(aircraft: Aircraft, *, bases: Mapping[str, ModalBasis] | None = None,
                   k: Sequence[float] | None = None, cache="default",
                   symmetries: Sequence[str] = SYMMETRIES,
-                  progress: Callable[[str, int, int], None] | None = None
+                  progress: Callable[[str, int, int], None] | None = None,
+                  aic: tuple[HalfModelAIC, bool, float] | None = None,
                   ) -> dict[str, GAF]:
     """GAFs of the plant bases, per half model: columns the modes and the half's kinematic
     trim controls, rows the modes and the hinge moments of the actuators moving in it.
     ``progress(symmetry, done, total)`` follows the reduced frequencies of AICs being
-    computed (not called for cached ones)."""
-    out = {}
-    for sym in symmetries:
+    computed (not called for cached ones). The AICs are fetched once for all the half models
+    (:func:`half_model_aic`; ``aic``: its result, already fetched); the first GAF's
+    ``info`` carries their seconds and cache hit, the others count as hits."""
+    out: dict[str, GAF] = {}
+    if not aircraft.aero.half:  # not a half model: the GAF reports the mismatch
+        for sym in symmetries:
+            model = aircraft.half(sym, "free_play")
+            basis = bases[sym] if bases is not None else aircraft.plant_basis(sym)
+            out[sym] = generalized_aero_forces(
+                aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
+                k=aircraft.gaf.reduced_frequencies if k is None else k, cache=cache)
+        return out
+    for i, sym in enumerate(symmetries):
         model = aircraft.half(sym, "free_play")
         basis = bases[sym] if bases is not None else aircraft.plant_basis(sym)
-        out[sym] = generalized_aero_forces(
+        if aic is None:
+            aic = half_model_aic(aircraft, k, cache,
+                                 None if progress is None else functools.partial(progress, sym))
+        g = generalized_aero_forces(
             aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
             k=aircraft.gaf.reduced_frequencies if k is None else k,
             control_columns=aircraft.trim_columns(sym),
-            hinge_moment_rows=aircraft.hinge_moment_rows(sym), cache=cache,
-            progress=None if progress is None else functools.partial(progress, sym))
+            hinge_moment_rows=aircraft.hinge_moment_rows(sym), aic=aic[0])
+        g.info["cache_hit"] = bool(aic[1]) or i > 0
+        if i == 0:
+            g.info["seconds"] += aic[2]
+        out[sym] = g
     return out
 
 
@@ -191,6 +234,9 @@ class AircraftPlants:
     loads: dict = field(default_factory=dict)
     #: acceleration outputs (e.g. at the sensor nodes), appended after the plant's outputs
     accelerations: tuple[NodeOutput, ...] = field(default=())
+    #: the GAFs with the load stations' rows per half model (:func:`station_load_gafs`), for
+    #: the load rows of later plants built with ``reuse=`` (empty: computed when needed)
+    load_gafs: dict = field(default_factory=dict)
 
     @property
     def load_outputs(self) -> tuple[str, ...]:
@@ -392,48 +438,80 @@ def aircraft_plants(aircraft: Aircraft, *, rfa: RfaKind | None = "flutter",
     with single_thread_blas():
         if reuse is not None:
             bases, gafs = dict(reuse.bases), dict(reuse.gafs)
+            load_gafs = dict(reuse.load_gafs)
         else:
             bases = {s: aircraft.plant_basis(s) for s in SYMMETRIES}
-            gafs = aircraft_gafs(aircraft, bases=bases, k=kk, cache=cache)
+            # the AICs once for the plants' GAFs and the load stations' GAFs
+            aic = half_model_aic(aircraft, kk, cache) if aircraft.aero.half else None
+            gafs = aircraft_gafs(aircraft, bases=bases, k=kk, cache=cache, aic=aic)
+            load_gafs = station_load_gafs(aircraft, bases, k=kk, cache=cache,
+                                          aic=None if aic is None else aic[0]) if loads else {}
         if node_outputs is None:
             node_outputs = sensor_outputs(aircraft)
         rfas = {} if rfa is None else {
             s: fit_rfa(g, methods[rfa], floor=aircraft.rfa.weight_floor, cache=cache)
             for s, g in gafs.items()}
-        load_rows = aircraft_loads(aircraft, bases, rfas, k=kk, cache=cache) if loads else {}
+        load_rows = aircraft_loads(aircraft, bases, rfas, k=kk, cache=cache,
+                                   gafs=load_gafs) if loads else {}
     return AircraftPlants(
         aircraft=aircraft, bases=bases, gafs=gafs, rfas=rfas, k_max=float(np.max(kk)),
         rfa_kind="none" if rfa is None else rfa,
         density=aircraft.gaf.density if density is None else float(density),
         damping=aircraft.gaf.damping if damping is None else float(damping),
         node_outputs=tuple(node_outputs), loads=load_rows,
-        accelerations=sensor_accelerations(aircraft, acceleration_components))
+        accelerations=sensor_accelerations(aircraft, acceleration_components),
+        load_gafs=load_gafs)
+
+
+def station_load_gafs(aircraft: Aircraft, bases: Mapping[str, ModalBasis], *,
+                      k: Sequence[float] | None = None, cache="default",
+                      aic: HalfModelAIC | None = None) -> dict[str, GAF]:
+    """Per half model, the GAF of ``bases[symmetry]`` with the half's kinematic trim columns
+    and, as rows, the modes and the load stations' resultants (:func:`station_gaf_rows`):
+    what :func:`aircraft_loads` fits on an RFA's lag states. ``aic``: the half-model AICs
+    (:func:`half_model_aic`; default: fetched here, through the cache). No stations: an empty
+    dict."""
+    stations = aircraft.stations()
+    if not stations:
+        return {}
+    kk = aircraft.gaf.reduced_frequencies if k is None else k
+    if aic is None and aircraft.aero.half:
+        aic = half_model_aic(aircraft, kk, cache)[0]
+    out = {}
+    for sym in SYMMETRIES:
+        model = aircraft.half(sym, "free_play")
+        basis = bases[sym]
+        out[sym] = generalized_aero_forces(
+            aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
+            k=kk, control_columns=aircraft.trim_columns(sym), cache=cache, aic=aic,
+            load_rows=station_gaf_rows(stations, model, basis))
+    return out
 
 
 def aircraft_loads(aircraft: Aircraft, bases: Mapping[str, ModalBasis],
                    rfas: Mapping[str, RFA], *, k: Sequence[float] | None = None,
-                   cache="default") -> dict[str, HalfModelLoads]:
+                   cache="default", gafs: Mapping[str, GAF] | None = None
+                   ) -> dict[str, HalfModelLoads]:
     """Load rows of the aircraft's load stations per half model (:mod:`aeroservo.ase.loads`):
     mode-displacement rows from the bases, and, where a half model has an RFA, the
     aerodynamic load rows (the doublet-lattice nodal forces' resultants, with the GAF's
     columns: the plant's modal rows plus the residual fitted on that RFA's lag states with
-    the plants' relative weights, :func:`~aeroservo.ase.loads.half_model_loads`). No
-    stations: an empty dict."""
+    the plants' relative weights, :func:`~aeroservo.ase.loads.half_model_loads`). ``gafs``:
+    the GAFs of :func:`station_load_gafs` of these bases, where already computed (the others
+    are computed here). No stations: an empty dict."""
     stations = aircraft.stations()
     if not stations:
         return {}
+    gafs = dict(gafs or {})
+    missing = [s for s in SYMMETRIES if s in rfas and s not in gafs]
+    if missing:
+        gafs.update(station_load_gafs(aircraft, bases, k=k, cache=cache))
     out = {}
     for sym in SYMMETRIES:
         model = aircraft.half(sym, "free_play")
         basis = bases[sym]
         acts = [(a.name, a.spring) for a in aircraft.actuators_in(sym)]
-        gaf = None
-        if sym in rfas:
-            gaf = generalized_aero_forces(
-                aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
-                k=aircraft.gaf.reduced_frequencies if k is None else k,
-                control_columns=aircraft.trim_columns(sym), cache=cache,
-                load_rows=station_gaf_rows(stations, model, basis))
+        gaf = gafs[sym] if sym in rfas else None
         out[sym] = half_model_loads(model, basis, stations, acts, aero_gaf=gaf,
                                     rfa=rfas.get(sym), weight_floor=aircraft.rfa.weight_floor)
         if out[sym].fit_error is not None:
@@ -441,4 +519,3 @@ def aircraft_loads(aircraft: Aircraft, bases: Mapping[str, ModalBasis],
                      aircraft.name, sym, [s.name for s in stations], rfas[sym].method,
                      out[sym].fit_error)
     return out
-

@@ -146,20 +146,26 @@ def _flutter_speeds() -> np.ndarray:
     return np.arange(V_MIN, V_MAX + 1e-9, DV)
 
 
-def _pk_worker(conn, model: str, cache: str | None, speeds: list[float]) -> None:
+def _pk_worker(conn, model: str, cache: str | None, speeds: list[float], bases: dict,
+               gafs: dict) -> None:
     """Child process of the p-k check: the four half-model cases of ``aeroservo flutter``,
-    sent back through ``conn`` (loci without their eigen-solver, which does not pickle)."""
+    sent back through ``conn`` (loci without their eigen-solver, which does not pickle).
+    ``bases`` and ``gafs`` are the parent's (pickled bit for bit), so that the child neither
+    recomputes the modes nor reads the AICs from the cache."""
     import dataclasses
 
     from aeroservo._blas import single_thread_blas
-    from aeroservo.ase.plants import aircraft_plants, configurations
+    from aeroservo.ase.plants import AircraftPlants, aircraft_plants, configurations
     from aeroservo.models.registry import resolve_model
     from aeroservo.studies.flutter import pk_case
 
     try:
         with single_thread_blas(), warnings.catch_warnings():
             warnings.simplefilter("ignore", ExtrapolationWarning)
-            plants = aircraft_plants(resolve_model(model), rfa=None, cache=cache)
+            aircraft = resolve_model(model)
+            given = AircraftPlants(aircraft=aircraft, bases=bases, gafs=gafs, rfas={},
+                                   k_max=float(np.max(aircraft.gaf.reduced_frequencies)))
+            plants = aircraft_plants(aircraft, rfa=None, cache=cache, reuse=given)
             out = []
             for s in ("symmetric", "antisymmetric"):
                 for a in configurations(plants.aircraft):
@@ -179,13 +185,14 @@ class _PkCheck:
     """The p-k check (about 30 s) in a second process, so that it overlaps the other stages
     on a 2-core machine; terminated if the demo is interrupted."""
 
-    def __init__(self, model: str, cache: str | None, speeds: np.ndarray) -> None:
+    def __init__(self, model: str, cache: str | None, speeds: np.ndarray, data) -> None:
         import multiprocessing as mp
 
         ctx = mp.get_context("spawn")
         self._recv, send = ctx.Pipe(duplex=False)
         self._proc = ctx.Process(target=_pk_worker,
-                                 args=(send, model, cache, list(map(float, speeds))),
+                                 args=(send, model, cache, list(map(float, speeds)),
+                                       dict(data.bases), dict(data.gafs)),
                                  daemon=True)
         self._proc.start()
         send.close()
@@ -370,7 +377,8 @@ def run_demo(out_dir: str | Path = "aeroservo-demo", *, speed: float = 25.0,
         "modes": lambda: _stage_modes(res, aircraft),
         "gafs": lambda: _stage_gafs(res, aircraft, holder),
         # the p-k check starts once the GAFs are on disk, overlapping the next stages
-        "rfa": lambda: (holder.__setitem__("pk", _PkCheck(model, cache, _flutter_speeds())),
+        "rfa": lambda: (holder.__setitem__("pk", _PkCheck(model, cache, _flutter_speeds(),
+                                                          holder["data"])),
                         _stage_rfa(res, aircraft, holder)),
         "flutter": lambda: _stage_flutter(res, aircraft, holder),
         "trim": lambda: _stage_trim(res, holder),
