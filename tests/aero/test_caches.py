@@ -264,3 +264,37 @@ def test_demo_figure_cache(tmp_path):
     _figure(res, "flutter", "caption", tmp_path / "e.png", plot)  # no data: drawn
     assert len(calls) == 4
     assert [c for c, _ in res.figures["flutter"]] == ["caption"] * 5
+
+
+def test_half_model_aic_keeps_private_read_only_arrays_without_a_copy(tmp_path):
+    """A HalfModelAIC keeps arrays read-only through their whole base chain (computed ones,
+    cache hits) as they are, and copies any other (writeable, or a read-only view of
+    writeable memory); a cache hit is the computed AICs bit for bit."""
+    from aeroservo.aero.dlm import DoubletLattice
+    from aeroservo.aero.dlm_half import HalfModelAIC, freeze
+    from aeroservo.aero.gaf import cached_half_model_aic
+    from aeroservo.aero.geometry import AeroModel, MacroPanel
+
+    n, k = 3, np.array([0.0, 0.5])
+    mem = np.arange(k.size * n * n, dtype=np.complex128)
+    view = mem.reshape(k.size, n, n)
+    view.setflags(write=False)  # the base stays writeable: copied
+    args = (k, 1.0, 0.0)
+    kept = HalfModelAIC(*args, view, view, np.ones(n), np.ones(n, int))
+    assert not np.shares_memory(kept.symmetric, mem)
+    frozen = freeze(np.array(view).reshape(-1).reshape(k.size, n, n))
+    assert frozen.base is not None and not frozen.base.flags.writeable
+    kept = HalfModelAIC(*args, frozen, frozen, np.ones(n), np.ones(n, int))
+    assert kept.symmetric is frozen
+
+    wing = MacroPanel("w", (0.0, 0.0, 0.0), 1.0, (0.0, 2.0, 0.0), 1.0, 3, 2)
+    grid = AeroModel((wing,), reference_chord=1.0).grid()
+    store = AICCache(tmp_path)
+    computed, hit = cached_half_model_aic(grid, 0.0, k, 0.5, DoubletLattice(), store)
+    assert not hit and not computed.symmetric.flags.writeable
+    loaded, hit = cached_half_model_aic(grid, 0.0, k, 0.5, DoubletLattice(), store)
+    assert hit
+    for f in ("symmetric", "antisymmetric"):
+        a = getattr(loaded, f)
+        assert a.base is None or not a.base.flags.writeable  # kept as loaded, read-only
+        assert np.array_equal(a, getattr(computed, f))

@@ -337,3 +337,40 @@ def test_uav_methods_converge_to_each_other_with_modes(uav_coarse, aic_cache):
     diffs = np.array(diffs)  # (n, input, quantity)
     assert np.all(np.diff(diffs, axis=0) < 0), diffs
     assert np.all(diffs[-1][:, 0] < 0.08) and np.all(diffs[-1][:, 1:] < 0.01), diffs[-1]
+
+
+@pytest.mark.parametrize("config", ["connected", "disconnected"])
+def test_state_matrices_without_the_extra_rows_are_those_of_the_plants(uav_plants, config):
+    """half_state_matrix / asymmetric_state_matrix (what the root loci use) skip the load and
+    acceleration rows and give the plants' A bit for bit."""
+    for sym in ("symmetric", "antisymmetric"):
+        assert np.array_equal(uav_plants.half_state_matrix(sym, 25.0, config),
+                              uav_plants.half(sym, 25.0, config).A)
+    assert np.array_equal(uav_plants.asymmetric_state_matrix(25.0, config),
+                          uav_plants.asymmetric(25.0, config).A)
+
+
+def test_load_gafs_computed_once_and_reused(uav_coarse, aic_cache):
+    """aircraft_plants computes the load stations' GAFs with the plants' GAFs (one AIC fetch)
+    and plants built with reuse= take them; they are the GAFs aircraft_loads would compute
+    on its own, bit for bit, and the load rows are the same."""
+    from aeroservo.ase.plants import aircraft_plants, station_load_gafs
+    from conftest import TEST_K
+
+    base = aircraft_plants(uav_coarse, rfa=None, k=TEST_K, cache=aic_cache)
+    assert set(base.load_gafs) == {"symmetric", "antisymmetric"}
+    fresh = station_load_gafs(uav_coarse, base.bases, k=TEST_K, cache=aic_cache)
+    for sym, g in fresh.items():
+        assert g.rows == base.load_gafs[sym].rows
+        assert np.array_equal(g.Q, base.load_gafs[sym].Q)
+    # the GAFs' metadata: the first half model carries the AICs' time, the second is a hit
+    assert base.gafs["antisymmetric"].info["cache_hit"]
+    fit = aircraft_plants(uav_coarse, rfa="roger", k=TEST_K, cache=aic_cache, reuse=base)
+    assert fit.load_gafs["symmetric"] is base.load_gafs["symmetric"]
+    alone = aircraft_plants(uav_coarse, rfa="roger", k=TEST_K, cache=aic_cache)
+    for sym in ("symmetric", "antisymmetric"):
+        a, b = fit.loads[sym], alone.loads[sym]
+        assert a.output_names == b.output_names
+        assert a.fit_error == b.fit_error
+        for f in ("A0", "A1", "A2", "D"):
+            assert np.array_equal(getattr(a.aero, f), getattr(b.aero, f))

@@ -288,6 +288,16 @@ class AircraftPlants:
         closed = p.feedback(gains, name=f"{p.name} {_label(actuator)}")
         return with_rows(closed, extras[0], *closed_loop_rows(p, closed, gains, *extras[1:]))
 
+    def half_state_matrix(self, symmetry: Symmetry, velocity: float,
+                          actuator: Configuration = "disconnected") -> np.ndarray:
+        """The state matrix A of :meth:`half` (bit for bit), without assembling the plant's
+        load and acceleration rows, which do not enter it: what the root loci need."""
+        p = self._open_half(symmetry, velocity)
+        gains = self._half_gains(symmetry, actuator)
+        if not gains:
+            return p.A
+        return p.feedback(gains, name=f"{p.name} {_label(actuator)}").A
+
     def _half_gains(self, symmetry: Symmetry, actuator: Configuration) -> dict:
         """Feedback gains connecting the actuators of a half model not in ``actuator``'s
         disconnected set (the stiffness added to the free-play basis)."""
@@ -347,6 +357,21 @@ class AircraftPlants:
             return with_rows(p, *extras)
         closed = p.feedback(gains, name=f"{p.name} {_label(actuator)}")
         return with_rows(closed, extras[0], *closed_loop_rows(p, closed, gains, *extras[1:]))
+
+    def asymmetric_state_matrix(self, velocity: float,
+                                actuator: Configuration = "disconnected") -> np.ndarray:
+        """The state matrix A of :meth:`asymmetric` (bit for bit), without the second
+        assembly that adds the load and acceleration rows."""
+        ac = self.aircraft
+        p = asymmetric_plant(self._open_half("symmetric", velocity),
+                             self._open_half("antisymmetric", velocity),
+                             actuators=[self._port(a) for a in ac.actuators],
+                             plane_nodes=ac.plane_nodes, node_outputs=self.node_outputs,
+                             name=f"{ac.name} asymmetric")
+        gains = self._asymmetric_gains(actuator)
+        if not gains:
+            return p.A
+        return p.feedback(gains, name=f"{p.name} {_label(actuator)}").A
 
     def half_response(self, symmetry: Symmetry, velocity: float,
                       actuator: Configuration = "disconnected", *,

@@ -95,7 +95,7 @@ def _classify(plants: AircraftPlants, pts) -> tuple[list, list]:
 
 def _case(plants: AircraftPlants, symmetry: str, actuator: Configuration, speeds) -> FlutterCase:
     def system_at(v):
-        return plants.half(symmetry, v, actuator).A
+        return plants.half_state_matrix(symmetry, v, actuator)
 
     locus = track_roots(_eigenvalues_only(system_at), speeds,
                         reference_length=plants.aircraft.reference_length)
@@ -113,8 +113,8 @@ def asymmetric_case(plants: AircraftPlants, actuator: Configuration, halves: Seq
     ``check_speeds`` (eigenvalues of the assembled plant against the union, 1e-8 relative)
     instead of tracking the twice larger system."""
     for v in check_speeds:
-        ev = np.linalg.eigvals(plants.asymmetric(v, actuator).A)
-        union = np.concatenate([np.linalg.eigvals(plants.half(s, v, actuator).A)
+        ev = np.linalg.eigvals(plants.asymmetric_state_matrix(v, actuator))
+        union = np.concatenate([np.linalg.eigvals(plants.half_state_matrix(s, v, actuator))
                                 for s in SYMMETRIES])
         scale = np.abs(union).max()
         gap = max(float(np.min(np.abs(ev - lam))) for lam in union)

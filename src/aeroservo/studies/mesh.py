@@ -212,7 +212,7 @@ def track_state_space_root(plants: AircraftPlants, symmetry: str, actuator: Conf
     L = plants.aircraft.reference_length
 
     def eig(speed: float) -> np.ndarray:
-        return np.linalg.eigvals(plants.half(symmetry, speed, actuator).A)
+        return np.linalg.eigvals(plants.half_state_matrix(symmetry, speed, actuator))
 
     def root_at(speed: float, guess: complex) -> complex:
         return _nearest(eig(speed), guess)
