@@ -275,3 +275,29 @@ def test_pk_bad_tables_and_matrices() -> None:
     _, res, _ = pk_result()
     with pytest.raises(ModelError, match="speed"):
         res.locus.solver(-1.0)
+
+
+def test_repeated_reduced_frequency_reuses_the_solution():
+    """The p-k eigenproblem at one speed solved again at the same k returns the first
+    solution (read-only, bit for bit what a fresh solve gives) without solving again."""
+    from aeroservo.analysis.pk.iteration import _Aero, _Problem
+
+    k = np.array([0.0, 0.5, 1.0, 2.0])
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(4, 2, 2)) + 1j * rng.normal(size=(4, 2, 2))
+    q[0].imag = 0.0
+
+    def problem():
+        return _Problem(np.eye(2), 0.1 * np.eye(2), np.diag([4.0, 9.0]), _Aero(k, q),
+                        "british", 20.0, 245.0, 0.3)
+
+    prob = problem()
+    w1, x1 = prob.solve(0.7)
+    w2, x2 = prob.solve(0.7)
+    assert w2 is w1 and x2 is x1 and prob.n_solves == 1
+    assert not w1.flags.writeable and not x1.flags.writeable
+    r1, none = prob.solve(0.7, vectors=False)
+    assert none is None and prob.n_solves == 2
+    fresh = problem()
+    assert np.array_equal(fresh.solve(0.7)[0], w1)
+    assert np.array_equal(fresh.solve(0.7, vectors=False)[0], r1)

@@ -8,7 +8,7 @@ own one root (:func:`_step`, :func:`_resolve_shared_roots`). Equations in
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -83,11 +83,27 @@ class _Problem:
     q: float
     length: float
     n_solves: int = 0
+    #: the solutions by (k, vectors): the iterations of the modes at one speed ask for the
+    #: same k again (about a quarter of the solves of the demo's p-k check); the solver is
+    #: deterministic, so a repeated k gets the same (read-only) arrays
+    _solved: dict = field(default_factory=dict, repr=False)
 
     def solve(self, k: float, vectors: bool = True) -> tuple[ComplexArray, ComplexArray | None]:
         """Roots s (1/s) and unit modal vectors (n, 2n) of the eigenproblem at reduced
         frequency k; ``vectors=False``: the roots only (LAPACK without eigenvectors, about
-        half the cost) and None."""
+        half the cost) and None. The arrays are read-only (they are kept for a repeated k);
+        ``n_solves`` counts the eigenproblems solved."""
+        key = (float(k), bool(vectors))
+        hit = self._solved.get(key)
+        if hit is None:
+            hit = self._solve(float(k), bool(vectors))
+            for a in hit:
+                if a is not None:
+                    a.setflags(write=False)
+            self._solved[key] = hit
+        return hit
+
+    def _solve(self, k: float, vectors: bool) -> tuple[ComplexArray, ComplexArray | None]:
         self.n_solves += 1
         n = self.k_mat.shape[0]
         if self.form == "british" or k == 0.0:
