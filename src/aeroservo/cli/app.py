@@ -190,6 +190,12 @@ def run() -> None:
     code = main()
     if code == EXIT_INTERRUPTED:
         exit_interrupted()
+    # the command has finished, its files complete: a Ctrl-C from here on would land in the
+    # interpreter's shutdown, whose SIGINT handler is the default again, and kill the process
+    # (status -2 to the parent, no message) although nothing is left to interrupt
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     sys.exit(code)
 
 
