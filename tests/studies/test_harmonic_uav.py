@@ -27,9 +27,9 @@ from aeroservo.nonlinear.lco.harmonics import first_harmonic
 from aeroservo.studies.harmonic import (
     RationalAero,
     TabulatedAero,
-    _spring_gains,
     connected,
     scenario_harmonic_plant,
+    spring_gains,
 )
 from aeroservo.studies.scenarios import run_scenario, scenario_setup
 
@@ -66,7 +66,7 @@ def harmonic(study):
 
 def _connected_loop(study, scenario):
     setup = scenario_setup(scenario, study)
-    gains = _spring_gains([(connected(e)[0], e) for e in setup.elements])
+    gains = spring_gains([(connected(e)[0], e) for e in setup.elements])
     return setup, setup.system.feedback(gains)
 
 

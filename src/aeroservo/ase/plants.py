@@ -161,28 +161,22 @@ def aircraft_gafs(aircraft: Aircraft, *, bases: Mapping[str, ModalBasis] | None 
     (:func:`half_model_aic`; ``aic``: its result, already fetched); the first GAF's
     ``info`` carries their seconds and cache hit, the others count as hits."""
     out: dict[str, GAF] = {}
-    if not aircraft.aero.half:  # not a half model: the GAF reports the mismatch
-        for sym in symmetries:
-            model = aircraft.half(sym, "free_play")
-            basis = bases[sym] if bases is not None else aircraft.plant_basis(sym)
-            out[sym] = generalized_aero_forces(
-                aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
-                k=aircraft.gaf.reduced_frequencies if k is None else k, cache=cache)
-        return out
     for i, sym in enumerate(symmetries):
         model = aircraft.half(sym, "free_play")
         basis = bases[sym] if bases is not None else aircraft.plant_basis(sym)
-        if aic is None:
+        if aic is None and aircraft.aero.half:  # not a half model: the GAF reports it
             aic = half_model_aic(aircraft, k, cache,
                                  None if progress is None else functools.partial(progress, sym))
         g = generalized_aero_forces(
             aircraft.aero, aircraft.splines, model, basis, sym, mach=aircraft.gaf.mach,
             k=aircraft.gaf.reduced_frequencies if k is None else k,
             control_columns=aircraft.trim_columns(sym),
-            hinge_moment_rows=aircraft.hinge_moment_rows(sym), aic=aic[0])
-        g.info["cache_hit"] = bool(aic[1]) or i > 0
-        if i == 0:
-            g.info["seconds"] += aic[2]
+            hinge_moment_rows=aircraft.hinge_moment_rows(sym), cache=cache,
+            aic=None if aic is None else aic[0])
+        if aic is not None:
+            g.info["cache_hit"] = bool(aic[1]) or i > 0
+            if i == 0:
+                g.info["seconds"] += aic[2]
         out[sym] = g
     return out
 

@@ -63,7 +63,7 @@ from aeroservo.errors import ExtrapolationWarning, ModelError
 from aeroservo.nonlinear.elements import Element, FreePlay, PiecewiseLinear
 
 __all__ = ["LoopHarmonicPlant", "RationalAero", "TabulatedAero", "connected", "cycle_state",
-           "loop_harmonic_plant", "scenario_harmonic_plant"]
+           "loop_harmonic_plant", "scenario_harmonic_plant", "spring_gains"]
 
 _Y, _U = "y__", "u__"
 
@@ -239,7 +239,9 @@ def connected(element: Element) -> tuple[float, PiecewiseLinear]:
                               tuple(v - k for v in law.slopes), law.values, law.command)
 
 
-def _spring_gains(pairs: Sequence[tuple[float, Element]]) -> dict:
+def spring_gains(pairs: Sequence[tuple[float, Element]]) -> dict:
+    """``StateSpaceModel.feedback`` gains closing each element of the (K, element) pairs as
+    the linear spring u = K (y - command) (K its outer slope, :func:`connected`)."""
     gains: dict = {}
     for k, e in pairs:
         gains[(e.input, e.output)] = gains.get((e.input, e.output), 0.0) + k
@@ -284,7 +286,7 @@ def loop_harmonic_plant(build_loop: Callable[[StateSpaceModel], StateSpaceModel]
     gains: dict = {}
     if connect:
         split = [connected(e) for e in elements]
-        gains = _spring_gains([(k, e) for (k, _), e in zip(split, elements, strict=True)])
+        gains = spring_gains([(k, e) for (k, _), e in zip(split, elements, strict=True)])
         elements = tuple(e for _, e in split)
 
     def build(plant: StateSpaceModel) -> StateSpaceModel:

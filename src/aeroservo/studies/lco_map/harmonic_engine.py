@@ -119,27 +119,16 @@ class HarmonicSetup:
     elements: Sequence[Any]
 
 
-def _spring_gains(elements: Sequence[Any]) -> dict[tuple[str, str], float]:
-    """``StateSpaceModel.feedback`` gains closing each element's outer slope K as a linear
-    spring, u = K (y - command) (:func:`~aeroservo.studies.harmonic.connected`)."""
-    from aeroservo.studies.harmonic import connected
-
-    gains: dict[tuple[str, str], float] = {}
-    for e in elements:
-        k, _ = connected(e)
-        gains[(e.input, e.output)] = gains.get((e.input, e.output), 0.0) + k
-        if e.command is not None:
-            gains[(e.input, e.command)] = gains.get((e.input, e.command), 0.0) - k
-    return gains
-
-
 def mode_frequencies(system: Any, elements: Sequence[Any]) -> tuple[float, ...]:
     """The guess frequencies (Hz) of a case (module notes): the :data:`MODES` least damped
     oscillatory roots of ``system`` (element forces zero) and of ``system`` with the
     elements' outer slopes closed, in that order, without near repeats."""
+    from aeroservo.studies.harmonic import connected, spring_gains
+
     systems = [system]
     try:
-        systems.append(system.feedback(_spring_gains(elements)))
+        # each element's outer slope closed as a linear spring
+        systems.append(system.feedback(spring_gains([(connected(e)[0], e) for e in elements])))
     except (ModelError, ValueError, KeyError) as exc:
         log.debug("connected system unavailable (%s): disconnected roots only", exc)
     out: list[float] = []
