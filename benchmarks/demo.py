@@ -10,11 +10,22 @@ tree's own on-disk cache and neither cold run pays for compiling them. The warm 
 the two trees are compared: the printed summary must be identical and every number of
 ``results.nc`` equal to 1e-9 relative.
 
-    python benchmarks/demo.py [--baseline REV] [--model uav] [--no-cases] [--json]
+    python benchmarks/demo.py [--baseline REV] [--mesh new|baseline] [--model uav]
+                              [--no-cases] [--json]
+
+The built-in UAV's mesh changed on purpose after the default baseline (#16: 12 / 7 / 8 to
+36 / 21 / 24 chordwise boxes, 3.2 times the boxes). With ``--mesh new`` (the default) the
+baseline's worktree gets the new tree's ``CHORD_BOXES`` before it runs, so that both pipelines
+compute the same aircraft; the patch is named in the JSON (``baseline.patched``). The results
+of two revisions are then still compared, but other deliberate changes since the baseline
+(e.g. the p-k root ownership of #16) make them differ; ``--baseline HEAD --mesh baseline``
+checks a change for identical results.
 
 JSON: ``{"baseline": {"rev", "warm_s", "cold_s", "stages": {"cold": {...}, "warm": {...}},
 "cases_s": {...}}, "new": {...}, "ratio_warm", "ratio_cold", "saved_warm_s", "saved_cold_s",
-"results": {"summary_identical", "max_relative_difference", "variables"}}``. The default
+"cold_criterion_met", "results": {"summary_identical", "max_relative_difference",
+"variables"}}``; ``cold_criterion_met``: the cold demo faster by at least the time saved
+warm (#19), i.e. ``saved_cold_s >= saved_warm_s``. The default
 baseline is the last revision before the caches and the rest of this work on the demo's
 speed (``--baseline HEAD~1`` compares with the previous commit).
 """
@@ -105,6 +116,26 @@ def _compare(a: Path, b: Path) -> dict:
     return {"max_relative_difference": worst, "variables": len(names)}
 
 
+_CHORD_BOXES = re.compile(r"^CHORD_BOXES = \{.*\}$", re.M)
+_MESH_FILE = Path("src/aeroservo/models/uav_aero.py")
+
+
+def _same_mesh(base_tree: Path, new_tree: Path) -> str | None:
+    """Give the baseline's worktree the new tree's built-in UAV mesh; returns the line
+    written, or None if the two already agree."""
+    new_line = _CHORD_BOXES.search((new_tree / _MESH_FILE).read_text(encoding="utf-8"))
+    path = base_tree / _MESH_FILE
+    text = path.read_text(encoding="utf-8")
+    old_line = _CHORD_BOXES.search(text)
+    if new_line is None or old_line is None:
+        raise SystemExit(f"--mesh new: no 'CHORD_BOXES = {{...}}' line in {_MESH_FILE} of "
+                         f"{'the new tree' if new_line is None else 'the baseline'}")
+    if old_line[0] == new_line[0]:
+        return None
+    path.write_text(text.replace(old_line[0], new_line[0]), encoding="utf-8")
+    return new_line[0]
+
+
 def _cases(tree: Path, cache: Path, work: Path, tag: str) -> dict[str, float]:
     out = {}
     for case in sorted((ROOT / "examples").glob("*.toml")):
@@ -127,6 +158,9 @@ def main() -> None:
     ap.add_argument("--baseline", default=DEFAULT_BASELINE, help="git revision of the baseline")
     ap.add_argument("--new", default=None,
                     help="git revision of the new pipeline (default: this working tree)")
+    ap.add_argument("--mesh", choices=("new", "baseline"), default="new",
+                    help="the built-in UAV mesh of the baseline: the new tree's (default) or "
+                         "its own")
     ap.add_argument("--model", default="uav")
     ap.add_argument("--no-prime", action="store_true", help="skip the numba warm-up runs")
     ap.add_argument("--no-cases", action="store_true", help="skip aeroservo run on examples/")
@@ -148,6 +182,10 @@ def main() -> None:
         res["new"]["rev"] = _git("rev-parse", "--short", "HEAD") + (
             "+changes" if _git("status", "--porcelain", "--untracked-files=no") else "")
     try:
+        if args.mesh == "new":
+            patched = _same_mesh(base_tree, trees["new"])
+            if patched is not None:
+                res["baseline"]["patched"] = f"{_MESH_FILE}: {patched}"
         if not args.no_prime:
             for name, tree in trees.items():
                 _run(tree, ["demo", "--model", args.model, "--out", str(work / f"prime-{name}")],
@@ -180,6 +218,7 @@ def main() -> None:
         b, n = res["baseline"][f"{phase}_s"], res["new"][f"{phase}_s"]
         res[f"ratio_{phase}"] = round(b / n, 2)
         res[f"saved_{phase}_s"] = round(b - n, 2)
+    res["cold_criterion_met"] = res["saved_cold_s"] >= res["saved_warm_s"]
     if args.json:
         print(json.dumps(res, indent=1))
         return
@@ -189,6 +228,10 @@ def main() -> None:
         for label, s in res["new"]["stages"][phase].items():
             sb = res["baseline"]["stages"][phase].get(label)
             print(f"  {label:42s} {sb if sb is not None else float('nan'):7.1f} {s:7.1f}")
+    print(f"cold demo faster by at least the time saved warm: {res['cold_criterion_met']} "
+          f"(saved cold {res['saved_cold_s']:.1f} s, warm {res['saved_warm_s']:.1f} s)")
+    if "patched" in res["baseline"]:
+        print(f"baseline patched: {res['baseline']['patched']}")
     print(f"results: summary identical {res['results']['summary_identical']}, max relative "
           f"difference {res['results']['max_relative_difference']}")
     if not args.no_cases:

@@ -57,11 +57,13 @@ Inversions
 ----------
 The inversions run on one BLAS thread (the same bits always): below 1,000 rows the LU
 factorization and solve of the PanelAero path, from there on LAPACK getrf + getri in place
-(no copy, a quarter fewer operations). They are not parallelized: on this 2-core machine
-neither OpenBLAS' threads nor two processes inverting at once gained anything (measured: two
-concurrent 2,000 x 2,000 inversions each took 2.2 times as long as one alone), and for large
-models they cost more than the kernel (n = 2,000: 1.6 s per complex matrix, two per k; the
-real matrices of k = 0 a quarter of that).
+(no copy, a quarter fewer operations). For large models they cost more than the kernel
+(n = 2,000: 1.6 s per complex matrix, two per k; the real matrices of k = 0 a quarter of
+that). :func:`half_model_qjj` shares them between processes, each on one BLAS thread, with the
+same bits (:mod:`aeroservo.aero._invert_parallel`; measured on the quiet 2-core machine: four
+1,392-row inversions 3.28 s in one process, 3.30 and 3.42 s in each of two at once; an earlier
+measurement, two 2,000-row inversions at once 2.2 times slower each, was on a loaded machine).
+OpenBLAS' own threads are not used (one BLAS thread: the same bits every time).
 
 Compilation
 -----------
@@ -413,8 +415,8 @@ def _invert_pair(s: np.ndarray, d: np.ndarray, i_r: np.ndarray, i_p: np.ndarray)
 
 
 def half_model_qjj(grid: BoxGrid, mach: float, k_dimensional: ArrayLike,
-                   method: str = "quartic", *,
-                   progress: Progress | None = None) -> tuple[ComplexArray, ComplexArray]:
+                   method: str = "quartic", *, progress: Progress | None = None,
+                   workers: int | None = None) -> tuple[ComplexArray, ComplexArray]:
     """Symmetric and antisymmetric :math:`Q_{jj}` of a half model at all frequencies.
 
     The reduction of :func:`aeroservo.aero.dlm_half.half_model_qjj` (which calls this for
@@ -428,19 +430,32 @@ def half_model_qjj(grid: BoxGrid, mach: float, k_dimensional: ArrayLike,
     grid, mach, k_dimensional, method
         As in :func:`half_model_normalwash`.
     progress : callable(done, total), optional
-        Called with (0, n_k) before the kernel pass and (i, n_k) when the i-th frequency's
+        Called with (0, n_k) before the kernel pass and (i, n_k) when i frequencies'
         matrices are complete.
+    workers : int, optional
+        Processes that share the inversions (this one included; the same bits for any
+        number): default ``$AEROSERVO_AIC_WORKERS``, else the usable CPUs from 600 boxes on
+        (:func:`aeroservo.aero._invert_parallel.inversion_processes`).
 
     Returns
     -------
     (q_sym, q_anti) : ndarrays of complex, shape (n_k, n, n)
     """
+    from aeroservo.aero._invert_parallel import inversion_processes, shared_pair
+
     k = _frequencies(k_dimensional)
     i_r, i_p, _ = _mirror_columns(grid)
+    processes = inversion_processes(k.size, grid.n, workers)
     if progress is not None:
         progress(0, k.size)
-    s, d = half_model_normalwash(grid, mach, k, method)
-    _invert_all(s, d, i_r, i_p, progress)
+    if processes == 1:
+        s, d = half_model_normalwash(grid, mach, k, method)
+        _invert_all(s, d, i_r, i_p, progress)
+        return s, d
+    # the helpers start first, so that their start overlaps the kernel pass
+    with shared_pair(k.size, grid.n, processes, i_r, i_p) as (s, d, invert):
+        half_model_normalwash(grid, mach, k, method, out=(s, d))
+        invert(progress)
     return s, d
 
 
