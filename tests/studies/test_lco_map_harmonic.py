@@ -176,6 +176,46 @@ def test_no_cycle_well_below_the_fold(tmp_path):
         assert math.isnan(rec[k]), k
 
 
+def _assert_failed(rec):
+    assert rec["harmonic_status"] == _status("failed") and rec["lco"] == 0
+    assert rec["solutions"] == rec["stable_solutions"] == rec["newton_iterations"] == 0
+    for k in ("frequency", "delta_flap_first_harmonic", "beta_cycle_amplitude", "residual"):
+        assert math.isnan(rec[k]), k
+
+
+def test_no_equilibrium_is_the_status_failed(tmp_path, monkeypatch):
+    """A point whose plant has no static equilibrium or no modes to start from (the
+    ModelError of the guesses, e.g. divergence) is the status "failed", NaN values, not an
+    error of the case."""
+    from aeroservo.studies.lco_map import harmonic_engine
+
+    def no_guesses(*_a, **_k):
+        raise ModelError("no static equilibrium (divergence)")
+
+    monkeypatch.setattr(harmonic_engine, "starting_guesses", no_guesses)
+    spec = _spec(tmp_path)
+    _assert_failed(spec.engines[0].run(spec.target, {"speed_ratio": 0.3}, spec.signals))
+
+
+def test_one_harmonic_cycles_without_a_multi_harmonic_one_are_failed(tmp_path, monkeypatch):
+    """K > 1: one-harmonic cycles found (0.3 U_F has the stable low branch) but none of them
+    continued to harmonics 1..K: "failed", not "no-lco" (cycles were there) and not the
+    one-harmonic cycle reported as if it were the K-harmonic one."""
+    import aeroservo.analysis.harmonic as harmonic
+
+    calls = []
+
+    def diverges(*_a, **_k):
+        calls.append(1)
+        raise ModelError("multi-harmonic Newton did not converge")
+
+    monkeypatch.setattr(harmonic, "multi_harmonic_balance", diverges)
+    spec = _spec(tmp_path, extra="harmonics = 5")
+    assert spec.engines[0].harmonics == 5
+    _assert_failed(spec.engines[0].run(spec.target, {"speed_ratio": 0.3}, spec.signals))
+    assert calls  # the one-harmonic stage found cycles to continue
+
+
 def test_guesses_are_the_modes_and_the_gap(tmp_path, section):
     """The starting guesses: the disconnected and the connected section's least damped
     modes, disconnected first, each with 1.2 and 2 half-gaps about the zone's centre."""
