@@ -297,6 +297,22 @@ def test_both_engines_agree_on_the_low_branch(both_map):
     assert hb_f[:, 1] == pytest.approx(hb_f[:, 0], rel=1e-8)
 
 
+def test_two_engine_summary_counts_per_engine(both_map):
+    """A map of both engines: ``summary()`` has no single ``lco_cases`` (which engine's?)
+    but the counts of each engine, from its own quantities."""
+    spec, m = both_map
+    doc = m.summary()
+    assert doc["lco_cases"] is None
+    ds = m.dataset
+    assert set(doc["engines"]) == {e.name for e in spec.engines}
+    for e in spec.engines:
+        p = spec.prefix(e)
+        assert doc["engines"][e.name]["lco_cases"] == int((ds[f"{p}lco"].values == 1).sum())
+    statuses = doc["engines"]["harmonic-balance"]["statuses"]
+    assert statuses["stable-lco"] == ds["harmonic_balance_lco"].size
+    assert "statuses" not in doc["engines"]["time-simulation"]
+
+
 def test_one_and_two_workers_bit_identical(both_map, tmp_path):
     spec, ref = both_map
     m = run_map(spec, tmp_path / "out", executor=ProcessPool(2), chunk=1)

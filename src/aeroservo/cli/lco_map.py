@@ -110,7 +110,6 @@ def lco_map_command(
             result = run_map(spec, out_dir, executor=executor, resume=resume,
                              progress=progress)
     doc = result.summary()
-    doc["engines"] = _engine_counts(result)
     if plot is not None:
         from aeroservo.plots.lco_map import plot_lco_map
 
@@ -130,25 +129,6 @@ def lco_map_command(
     if doc["failed"]:
         con.print(f"[yellow]{doc['failed']} case(s) failed[/] (case_status = error in the map; "
                   f"their messages in {doc['files']['errors']}; --resume tries them again)")
-
-
-def _engine_counts(result) -> dict:
-    """Per engine of the map: the cases with a limit cycle (its ``lco``) and, for the
-    harmonic balance, the cases of each status."""
-    import numpy as np
-
-    ds = result.dataset
-    out: dict = {}
-    for e in result.spec.engines:
-        p = result.spec.prefix(e)
-        doc: dict = {"lco_cases": int((np.asarray(ds[f"{p}lco"].values) == 1).sum())}
-        st = f"{p}harmonic_status"
-        if st in ds:
-            codes = np.asarray(ds[st].values)
-            meanings = str(ds[st].attrs.get("flag_meanings", "")).split()
-            doc["statuses"] = {m: int((codes == i).sum()) for i, m in enumerate(meanings)}
-        out[e.name] = doc
-    return out
 
 
 def _engine_line(name: str, doc: dict) -> str:

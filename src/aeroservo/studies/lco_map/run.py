@@ -91,7 +91,27 @@ class LCOMap:
     failed: int = 0
     errors: Path | None = None
 
+    def engine_counts(self) -> dict[str, dict]:
+        """Per engine of the map: the cases with a limit cycle (its ``lco`` quantity) and,
+        for the harmonic balance, the cases of each status."""
+        import numpy as np
+
+        ds = self.dataset
+        out: dict = {}
+        for e in self.spec.engines:
+            p = self.spec.prefix(e)
+            doc: dict = {"lco_cases": int((np.asarray(ds[f"{p}lco"].values) == 1).sum())}
+            st = f"{p}harmonic_status"
+            if st in ds:
+                codes = np.asarray(ds[st].values)
+                meanings = str(ds[st].attrs.get("flag_meanings", "")).split()
+                doc["statuses"] = {m: int((codes == i).sum()) for i, m in enumerate(meanings)}
+            out[e.name] = doc
+        return out
+
     def summary(self) -> dict:
+        """The map in numbers; ``lco_cases`` is that of a single-engine map (None with two
+        engines, whose counts are per engine in ``engines``)."""
         ds = self.dataset
         n_lco = int((ds["lco"].values == 1).sum()) if "lco" in ds else None
         return {"case_file": str(self.spec.path), "model": str(self.spec.target.model),
@@ -99,7 +119,8 @@ class LCOMap:
                          for a in self.spec.axes},
                 "signals": list(self.spec.signals), "cases": self.spec.n_cases,
                 "computed": self.computed, "reused": self.reused, "failed": self.failed,
-                "lco_cases": n_lco, "seconds": self.seconds, "executor": self.executor,
+                "lco_cases": n_lco, "engines": self.engine_counts(),
+                "seconds": self.seconds, "executor": self.executor,
                 "files": {"netcdf": str(self.netcdf), "zarr": str(self.zarr),
                           "store": str(self.store),
                           "errors": None if self.errors is None else str(self.errors)}}
