@@ -223,3 +223,39 @@ def test_report_renders_in_headless_browser(demo_run, tmp_path):
     rgb = img[..., :3]
     assert float(rgb.std()) > 0.05  # text, tables and figures, not an empty page
     assert float((rgb.mean(axis=2) < 0.5).mean()) > 0.005  # dark pixels: text and lines
+
+
+UNGUARDED = '''
+import numpy as np
+from aeroservo.report.demo import _PkCheck
+
+
+class Data:
+    bases = {"symmetric": np.zeros(200_000)}  # 1.6 MB: more than a pipe's buffer
+    gafs = {}
+
+
+check = _PkCheck("uav", None, np.array([10.0]), Data())
+try:
+    check.result()
+except Exception as exc:
+    print("ERROR:", type(exc).__name__, exc)
+'''
+
+
+def test_pk_check_of_a_script_without_main_guard_fails_instead_of_hanging(tmp_path):
+    """A script without ``if __name__ == "__main__":`` that starts the demo's p-k check: the
+    spawned child re-runs the script and dies while starting. The parent reports that in a
+    ModelError naming the guard, instead of blocking for ever on writing megabytes of modes
+    and GAFs into the child's start-up pipe (it did, before they went through a file), and
+    leaves no file of them behind."""
+    script = tmp_path / "unguarded.py"
+    script.write_text(UNGUARDED)
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=120, cwd=tmp_path, env={**os.environ, "TMPDIR": str(tmp)})
+    assert proc.returncode == 0, proc.stderr
+    assert "ERROR: ModelError" in proc.stdout and "__main__" in proc.stdout, proc.stdout
+    assert "ended without a result" in proc.stdout
+    assert list(tmp.iterdir()) == []

@@ -9,7 +9,9 @@ its progress display from them).
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import time
 import warnings
 from collections.abc import Callable
@@ -146,13 +148,13 @@ def _flutter_speeds() -> np.ndarray:
     return np.arange(V_MIN, V_MAX + 1e-9, DV)
 
 
-def _pk_worker(conn, model: str, cache: str | None, speeds: list[float], bases: dict,
-               gafs: dict) -> None:
+def _pk_worker(conn, model: str, cache: str | None, speeds: list[float], inputs: str) -> None:
     """Child process of the p-k check: the four half-model cases of ``aeroservo flutter``,
     sent back through ``conn`` (loci without their eigen-solver, which does not pickle).
-    ``bases`` and ``gafs`` are the parent's (pickled bit for bit), so that the child neither
-    recomputes the modes nor reads the AICs from the cache."""
+    ``inputs``: the file of the parent's bases and GAFs (pickled bit for bit), so that the
+    child neither recomputes the modes nor reads the AICs from the cache."""
     import dataclasses
+    import pickle
 
     from aeroservo._blas import single_thread_blas
     from aeroservo.ase.plants import AircraftPlants, aircraft_plants, configurations
@@ -160,6 +162,8 @@ def _pk_worker(conn, model: str, cache: str | None, speeds: list[float], bases: 
     from aeroservo.studies.flutter import pk_case
 
     try:
+        with open(inputs, "rb") as fh:
+            bases, gafs = pickle.load(fh)
         with single_thread_blas(), warnings.catch_warnings():
             warnings.simplefilter("ignore", ExtrapolationWarning)
             aircraft = resolve_model(model)
@@ -187,27 +191,49 @@ class _PkCheck:
 
     def __init__(self, model: str, cache: str | None, speeds: np.ndarray, data) -> None:
         import multiprocessing as mp
+        import pickle
+        import tempfile
 
-        ctx = mp.get_context("spawn")
-        self._recv, send = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=_pk_worker,
-                                 args=(send, model, cache, list(map(float, speeds)),
-                                       dict(data.bases), dict(data.gafs)),
-                                 daemon=True)
-        self._proc.start()
-        send.close()
+        # the bases and GAFs (megabytes) go through a file, not through the child's start-up
+        # pipe: multiprocessing keeps the pipe's read end open while it writes, so a child
+        # that dies while starting (e.g. re-running the caller's script, which lacks an
+        # ``if __name__ == "__main__":`` guard) would block that write for ever
+        fd, self._inputs = tempfile.mkstemp(prefix="aeroservo-pk-", suffix=".pickle")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                pickle.dump((dict(data.bases), dict(data.gafs)), fh,
+                            protocol=pickle.HIGHEST_PROTOCOL)
+            ctx = mp.get_context("spawn")
+            self._recv, send = ctx.Pipe(duplex=False)
+            self._proc = ctx.Process(target=_pk_worker,
+                                     args=(send, model, cache, list(map(float, speeds)),
+                                           self._inputs),
+                                     daemon=True)
+            self._proc.start()
+            send.close()
+        except BaseException:
+            self._remove_inputs()
+            raise
+
+    def _remove_inputs(self) -> None:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(self._inputs)
 
     def result(self) -> list:
         try:
             status, payload = self._recv.recv()
         except EOFError:
             self._proc.join()
+            self._remove_inputs()
             raise ModelError(f"demo: the p-k check process ended without a result (exit code "
-                             f"{self._proc.exitcode})") from None
+                             f"{self._proc.exitcode}; a script that runs the demo needs an "
+                             "if __name__ == '__main__' guard: multiprocessing re-imports "
+                             "it)") from None
         except BaseException:  # interrupted while waiting: stop the check, do not wait for it
             self.cancel()
             raise
         self._proc.join()
+        self._remove_inputs()
         if status != "ok":
             raise ModelError(f"demo: p-k check failed: {payload}")
         return payload
@@ -216,6 +242,7 @@ class _PkCheck:
         if self._proc.is_alive():
             self._proc.terminate()
         self._proc.join()
+        self._remove_inputs()
 
 
 def _stage_flutter(res: DemoResult, aircraft, holder: dict) -> None:
