@@ -24,10 +24,11 @@ checks a change for identical results.
 JSON: ``{"baseline": {"rev", "warm_s", "cold_s", "stages": {"cold": {...}, "warm": {...}},
 "cases_s": {...}}, "new": {...}, "ratio_warm", "ratio_cold", "saved_warm_s", "saved_cold_s",
 "cold_criterion_met", "results": {"summary_identical", "max_relative_difference",
-"variables"}}``; ``cold_criterion_met``: the cold demo faster by at least the time saved
-warm (#19), i.e. ``saved_cold_s >= saved_warm_s``. The default
-baseline is the last revision before the caches and the rest of this work on the demo's
-speed (``--baseline HEAD~1`` compares with the previous commit).
+"worst_variable", "variables", "not_comparable", "only_baseline", "only_new"}}``;
+``cold_criterion_met``: the cold demo faster by at least the time saved warm (#19), i.e.
+``saved_cold_s >= saved_warm_s``. The default baseline is the last revision before the
+caches and the rest of this work on the demo's speed (``--baseline HEAD~1`` compares with the
+previous commit).
 """
 
 from __future__ import annotations
@@ -85,35 +86,37 @@ def _summary(stdout: str) -> list[str]:
 
 
 def _compare(a: Path, b: Path) -> dict:
-    """Largest relative difference over every numeric variable of two results files."""
+    """Largest relative difference over every numeric variable of the same shape that the two
+    results files have in common; the variables of only one of them are counted (e.g.
+    outputs added since the baseline) and their first names listed, and common ones that
+    cannot be compared so (labels that differ, other shapes) are named."""
     import numpy as np
     import xarray as xr
 
-    worst, names = 0.0, []
+    worst, worst_name, names, not_comparable = 0.0, None, [], []
     with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
-        if set(da.data_vars) != set(db.data_vars):
-            return {"max_relative_difference": None, "variables": 0,
-                    "reason": "different variables: "
-                              f"{sorted(set(da.data_vars) ^ set(db.data_vars))[:10]}"}
-        for name in sorted(da.data_vars):
+        only_a = sorted(set(da.data_vars) - set(db.data_vars))
+        only_b = sorted(set(db.data_vars) - set(da.data_vars))
+        extra = {"only_baseline": len(only_a), "only_new": len(only_b),
+                 "only_new_first": only_b[:5], "only_baseline_first": only_a[:5]}
+        for name in sorted(set(da.data_vars) & set(db.data_vars)):
             x, y = da[name].values, db[name].values
-            if x.dtype.kind not in "fciub":
-                if not np.array_equal(x, y):
-                    return {"max_relative_difference": None, "variables": len(names),
-                            "reason": f"{name} differs"}
+            if x.dtype.kind not in "fciub" or x.shape != y.shape:
+                if x.shape != y.shape or not np.array_equal(x, y):
+                    not_comparable.append(name)  # labels that differ, or other shapes
                 continue
-            if x.shape != y.shape:
-                return {"max_relative_difference": None, "variables": len(names),
-                        "reason": f"{name}: shapes {x.shape} and {y.shape}"}
             x, y = x.astype(complex), y.astype(complex)
             both_nan = np.isnan(x) & np.isnan(y)
             scale = np.maximum(np.abs(x), np.abs(y))
             scale = np.where(scale > 0, scale, 1.0)
             d = np.where(both_nan, 0.0, np.abs(x - y) / scale)
             if d.size:
-                worst = max(worst, float(np.nanmax(np.where(np.isnan(d), np.inf, d))))
+                here = float(np.nanmax(np.where(np.isnan(d), np.inf, d)))
+                if here > worst:
+                    worst, worst_name = here, name
             names.append(name)
-    return {"max_relative_difference": worst, "variables": len(names)}
+    return {"max_relative_difference": worst, "worst_variable": worst_name,
+            "variables": len(names), "not_comparable": not_comparable, **extra}
 
 
 _CHORD_BOXES = re.compile(r"^CHORD_BOXES = \{.*\}$", re.M)
@@ -140,8 +143,8 @@ def _cases(tree: Path, cache: Path, work: Path, tag: str) -> dict[str, float]:
     out = {}
     for case in sorted((ROOT / "examples").glob("*.toml")):
         text = case.read_text(encoding="utf-8")
-        if "[flight]" not in text:
-            continue  # a model file, not a case
+        if "[flight]" not in text or re.search(r"^\[map\]", text, re.M):
+            continue  # a model file or a map (``aeroservo lco map``), not a case
         dest = work / f"run-{tag}-{case.stem}"
         try:
             seconds, _ = _run(tree, ["run", str(case), "--out", str(dest)], cache, work)
