@@ -99,16 +99,44 @@ def test_a_helpers_error_is_raised_here():
     assert _ours() == before
 
 
-def test_a_dead_helper_is_reported():
+def test_a_helper_that_cannot_start_leaves_its_pairs_here(caplog):
+    """A helper gone before it said ready (here killed; e.g. no interpreter to run it): this
+    process inverts its pairs too, with a one-line warning; the same bits."""
     n, n_k = 40, 4
     i_r, i_p = np.arange(n), np.zeros(0, dtype=np.intp)
-    with pytest.raises(SolverError, match="ended unexpectedly"):
-        with ip.shared_pair(n_k, n, 2, i_r, i_p) as (s, d, invert):
-            _filled(s, d)
-            for h in invert.helpers:
-                h._proc.kill()
-                h._proc.wait()
+    before = _ours()
+    with ip.shared_pair(n_k, n, 2, i_r, i_p) as (s, d, invert):
+        _filled(s, d, seed=5)
+        s0, d0 = s.copy(), d.copy()
+        for h in invert.helpers:
+            h._proc.kill()
+            h._proc.wait()
+        with caplog.at_level("WARNING", logger=ip.__name__):
             invert(None)
+    assert "inverting its 2 AIC pairs in this process" in caplog.text
+    assert "ended unexpectedly" in caplog.text
+    for i in range(n_k):
+        dlm_kernel._invert_pair(s0[i], d0[i], i_r, i_p)
+    np.testing.assert_array_equal(s, s0)
+    np.testing.assert_array_equal(d, d0)
+    assert _ours() == before
+
+
+def test_a_helper_that_dies_at_work_is_an_error(tmp_path):
+    """A helper that ends after it started (killed, out of memory): its pairs may be half
+    inverted in place, so that is an error naming it, not a silent fallback."""
+    n, n_k = 8, 2
+    path = tmp_path / "pairs"
+    path.write_bytes(b"\0" * (2 * n_k * n * n * 16))
+    h = ip._Helper(str(path), n_k, n, [1], np.arange(n), np.zeros(0, dtype=np.intp))
+    try:
+        h.wait_ready()
+        h._proc.kill()
+        h._proc.wait()
+        with pytest.raises(SolverError, match=r"ended unexpectedly \(exit code -9\)"):
+            h.wait_one()
+    finally:
+        h.stop()
 
 
 def test_helpers_are_gone_after_an_interrupt():

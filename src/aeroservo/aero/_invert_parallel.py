@@ -6,8 +6,8 @@ most of the cost of a fine mesh's AICs: 17.6 of the 29.7 s of the built-in UAV's
 at 16 k, on one core. The BLAS stays on one thread for the same bits every time, and LAPACK
 holds the GIL, so Python threads do not help; processes do. The normalwash matrices are
 written by the kernel into a file in ``/dev/shm`` mapped by this process and by ``workers - 1``
-helper processes (``python -m aeroservo.aero._invert_parallel``, a fresh interpreter: no
-re-import of the caller's ``__main__`` as with multiprocessing's spawn). Each process inverts
+helper processes (a fresh interpreter running :func:`_main`: no re-import of the caller's
+``__main__`` as with multiprocessing's spawn). Each process inverts
 its own frequencies in place, with the same function (:func:`~aeroservo.aero.dlm_kernel
 ._invert_pair`) on the same single-threaded BLAS: the result is bit for bit the serial one.
 Measured on the 2-core machine, quiet: four 1,392-row inversions took 3.28 s in one process,
@@ -15,7 +15,9 @@ Measured on the 2-core machine, quiet: four 1,392-row inversions took 3.28 s in 
 
 The helpers start before the kernel pass, so that their start (about 0.8 s) overlaps it, and
 the file is unlinked as soon as they have mapped it (the memory goes when the last mapping
-does). Helpers ignore SIGINT and are killed if this process stops early.
+does). A helper that cannot start leaves its frequencies to this process (a one-line
+warning); one that fails later is an error. Helpers ignore SIGINT and are killed if this
+process stops early.
 
 Where it is not used (one process, as before): :data:`ENV_VAR` = 1, a single usable CPU, fewer
 than :data:`PARALLEL_MIN` boxes or two frequencies, inside a multiprocessing child (a map's
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import mmap
 import os
 import select
@@ -35,12 +38,15 @@ import subprocess
 import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 
 import numpy as np
 
 from aeroservo.errors import ModelError, SolverError
 
 __all__ = ["ENV_VAR", "PARALLEL_MIN", "SHM_DIR", "inversion_processes", "shared_pair"]
+
+log = logging.getLogger(__name__)
 
 #: environment variable: the number of processes inverting the AICs (1: this one only)
 ENV_VAR = "AEROSERVO_AIC_WORKERS"
@@ -50,6 +56,8 @@ PARALLEL_MIN = 600
 MAX_DEFAULT = 8
 #: where the shared matrices live
 SHM_DIR = "/dev/shm"
+#: the folder that holds the ``aeroservo`` package
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 #: room left free in :data:`SHM_DIR` beyond the matrices
 _SHM_MARGIN = 256 * 1024**2
 
@@ -134,8 +142,15 @@ def shared_pair(n_k: int, n: int, processes: int, i_r: np.ndarray, i_p: np.ndarr
             from aeroservo._blas import single_thread_blas
             from aeroservo.aero.dlm_kernel import _invert_pair
 
-            for h in helpers:
-                h.wait_ready()
+            for h in list(helpers):
+                try:
+                    h.wait_ready()
+                except SolverError as exc:  # it could not start: its pairs are done here
+                    log.warning("aeroservo: %s; inverting its %d AIC pairs in this process",
+                                exc, len(h.indices))
+                    h.stop()
+                    helpers.remove(h)
+                    mine.extend(h.indices)
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(path)  # every process has it mapped
             for h in helpers:
@@ -171,8 +186,15 @@ class _Helper:
         self.indices = list(indices)
         self.left = len(self.indices)
         self._err = tempfile.TemporaryFile()
+        # the helper imports this very package (the same code, so the same bits), also when
+        # the caller put its folder on sys.path by hand: first on the helper's path unless
+        # that path has it already (an installation: site-packages)
+        bootstrap = (
+            f"import os, sys; r = {str(_PACKAGE_ROOT)!r}; "
+            "sys.path[:0] = [] if any(os.path.realpath(p or '.') == r for p in sys.path) "
+            "else [r]; from aeroservo.aero._invert_parallel import _main; sys.exit(_main())")
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "aeroservo.aero._invert_parallel"],
+            [sys.executable, "-c", bootstrap],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._err,
             env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
                  "MKL_NUM_THREADS": "1"})
