@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from aeroservo.analysis.harmonic.plant import HarmonicPlant
-from aeroservo.analysis.harmonic.solve import HarmonicSolution, _check_plant
+from aeroservo.analysis.harmonic.solve import HarmonicSolution, _check_plant, damped_newton
 from aeroservo.errors import ModelError
 
 __all__ = ["SAMPLES", "MultiHarmonicSolution", "multi_harmonic_balance"]
@@ -298,38 +298,9 @@ def multi_harmonic_balance(plant: HarmonicPlant, start: HarmonicSolution, *, har
     z = c0 / a_ref
     x = lay.pack(start.omega, a_ref, z, b0)
     scale = a_ref
-    res, jac, info = _evaluate(plant, lay, x, scale, h0, s_bar)
-    norm = float(np.max(np.abs(res)))
-    it = 0
-    while norm > tol and it < max_iter:
-        it += 1
-        try:
-            step = np.linalg.solve(jac, -res)
-        except np.linalg.LinAlgError:
-            raise ModelError(f"multi-harmonic balance{where}: singular Jacobian at iteration "
-                             f"{it}") from None
-        t = 1.0
-        for k in (0, 1):
-            if x[k] + t * step[k] <= 0.0:
-                t = min(t, 0.5 * x[k] / abs(step[k]))
-        while True:
-            xt = x + t * step
-            try:
-                nt_ = float(np.max(np.abs(_evaluate(plant, lay, xt, scale, h0, s_bar,
-                                                    jacobian=False)[0])))
-            except ModelError:
-                nt_ = math.inf
-            if nt_ < norm or t < 1e-6:
-                break
-            t *= 0.5
-        if not math.isfinite(nt_):
-            break
-        x = xt
-        res, jac, info = _evaluate(plant, lay, x, scale, h0, s_bar)
-        norm = float(np.max(np.abs(res)))
-    if not norm <= tol:
-        raise ModelError(f"multi-harmonic balance{where}: no convergence after {it} Newton "
-                         f"iterations (residual {norm:.3g} > {tol:.1g})")
+    x, _, jac, info, norm, it = damped_newton(
+        lambda xx, jacobian: _evaluate(plant, lay, xx, scale, h0, s_bar, jacobian=jacobian),
+        x, tol=tol, max_iter=max_iter, what=f"multi-harmonic balance{where}")
     omega, a_r, z, b = info["omega"], info["a_ref"], info["z"], info["b"]
     coef = a_r * z
     outs = tuple(plant.outputs)

@@ -67,7 +67,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -391,10 +391,19 @@ def harmonic_balance(plant: HarmonicPlant, *, frequency_hz: float,
     return _newton(plant, lay, x, scale, h0, s_bar, labels, tol, max_iter, where)
 
 
-def _newton(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, scale: float,
-            h0: np.ndarray, s_bar: np.ndarray, labels: tuple[str, ...], tol: float,
-            max_iter: int, where: str) -> HarmonicSolution:
-    res, jac, info = _evaluate(plant, lay, x, scale, h0, s_bar)
+def damped_newton(evaluate: Callable[[np.ndarray, bool], tuple], x: np.ndarray, *,
+                  tol: float, max_iter: int, what: str,
+                  describe: Callable[[np.ndarray], str] | None = None) -> tuple:
+    """Newton's method on a residual whose first two unknowns (omega and a reference
+    amplitude) stay positive, with step halving until the max-norm of the residual falls,
+    as the one- and multi-harmonic balances use it.
+
+    ``evaluate(x, jacobian)`` returns ``(residual, jacobian or None, info)`` and raises
+    ModelError where the residual is not defined (a trial point there counts as worse).
+    Returns ``(x, residual, jacobian, info, norm, iterations)`` at convergence (max-norm
+    <= ``tol``); raises ModelError, ``what`` first and ``describe(x)`` after, for a singular
+    Jacobian or no convergence within ``max_iter`` iterations."""
+    res, jac, info = evaluate(x, True)
     norm = float(np.max(np.abs(res)))
     it = 0
     while norm > tol and it < max_iter:
@@ -402,8 +411,8 @@ def _newton(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, scale: float,
         try:
             step = np.linalg.solve(jac, -res)
         except np.linalg.LinAlgError:
-            raise ModelError(f"harmonic balance{where}: singular Jacobian at iteration {it} "
-                             f"({_describe(lay, x)})") from None
+            detail = f" ({describe(x)})" if describe is not None else ""
+            raise ModelError(f"{what}: singular Jacobian at iteration {it}{detail}") from None
         t = 1.0
         # keep omega and the reference amplitude positive
         for k in (0, 1):
@@ -412,8 +421,7 @@ def _newton(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, scale: float,
         while True:
             xt = x + t * step
             try:
-                rt, _, _ = _evaluate(plant, lay, xt, scale, h0, s_bar, jacobian=False)
-                nt = float(np.max(np.abs(rt)))
+                nt = float(np.max(np.abs(evaluate(xt, False)[0])))
             except ModelError:
                 nt = math.inf
             if nt < norm or t < 1e-6:
@@ -422,11 +430,22 @@ def _newton(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, scale: float,
         if not math.isfinite(nt):
             break
         x = xt
-        res, jac, info = _evaluate(plant, lay, x, scale, h0, s_bar)
+        res, jac, info = evaluate(x, True)
         norm = float(np.max(np.abs(res)))
     if not norm <= tol:
-        raise ModelError(f"harmonic balance{where}: no convergence after {it} Newton "
-                         f"iterations (residual {norm:.3g} > {tol:.1g}; {_describe(lay, x)})")
+        detail = f"; {describe(x)}" if describe is not None else ""
+        raise ModelError(f"{what}: no convergence after {it} Newton iterations (residual "
+                         f"{norm:.3g} > {tol:.1g}{detail})")
+    return x, res, jac, info, norm, it
+
+
+def _newton(plant: HarmonicPlant, lay: _Layout, x: np.ndarray, scale: float,
+            h0: np.ndarray, s_bar: np.ndarray, labels: tuple[str, ...], tol: float,
+            max_iter: int, where: str) -> HarmonicSolution:
+    x, _, jac, info, norm, it = damped_newton(
+        lambda xx, jacobian: _evaluate(plant, lay, xx, scale, h0, s_bar, jacobian=jacobian),
+        x, tol=tol, max_iter=max_iter, what=f"harmonic balance{where}",
+        describe=lambda xx: _describe(lay, xx))
     log.debug("harmonic balance%s: %d iterations, residual %.2e", where, it, norm)
     return _solution(plant, lay, x, jac, info, norm, it, labels, scale)
 
