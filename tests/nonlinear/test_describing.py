@@ -1,5 +1,7 @@
 """Dual-input describing functions (aeroservo.nonlinear.describing) against numerical Fourier
-integrals, split at the breakpoint crossings (the integrand is smooth on each piece)."""
+integrals, split at the breakpoint crossings (the integrand is smooth on each piece: a
+trigonometric polynomial of degree <= 3, which a 48-point Gauss-Legendre rule integrates to
+round-off; adaptive quadrature asked for 1e-13 warned of round-off on large laws)."""
 
 from __future__ import annotations
 
@@ -8,7 +10,6 @@ import math
 
 import numpy as np
 import pytest
-import scipy.integrate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -30,9 +31,19 @@ def _pieces(law, a: float, b: float) -> list[float]:
     return sorted(cuts)
 
 
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(48)
+
+
+def _gauss(g, lo: float, hi: float) -> float:
+    """Integral of g over [lo, hi] by the 48-point Gauss-Legendre rule."""
+    half, mid = 0.5 * (hi - lo), 0.5 * (hi + lo)
+    return half * math.fsum(w * g(mid + half * x) for x, w in zip(_NODES, _WEIGHTS,
+                                                                  strict=True))
+
+
 def _integrals(law, a: float, b: float) -> dict[str, float]:
     """F0, F1 and their derivatives (differentiated under the integral: f' is piecewise
-    constant) by adaptive quadrature on each piece between crossings."""
+    constant) by Gauss-Legendre quadrature on each piece between crossings."""
     def f(t):
         return float(law.force(b + a * math.sin(t)))
 
@@ -49,11 +60,9 @@ def _integrals(law, a: float, b: float) -> dict[str, float]:
         for name, (p, scale) in weights.items():
             g = ((lambda t: f(t) * math.cos(t)) if p < 0
                  else (lambda t, p=p: f(t) * math.sin(t) ** p))
-            out[name] += scale / math.pi * scipy.integrate.quad(
-                g, lo, hi, epsabs=1e-13, epsrel=1e-12)[0]
+            out[name] += scale / math.pi * _gauss(g, lo, hi)
         for name, (p, scale) in slope_weights.items():
-            out[name] += scale / math.pi * k * scipy.integrate.quad(
-                lambda t, p=p: math.sin(t) ** p, lo, hi, epsabs=1e-13, epsrel=1e-12)[0]
+            out[name] += scale / math.pi * k * _gauss(lambda t, p=p: math.sin(t) ** p, lo, hi)
     return out
 
 
