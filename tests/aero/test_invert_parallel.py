@@ -92,7 +92,7 @@ def test_a_helpers_error_is_raised_here():
     i_r, i_p = np.arange(n), np.zeros(0, dtype=np.intp)
     before = _ours()
     with pytest.raises(SolverError, match="non-finite"):
-        with ip.shared_pair(n_k, n, 2, i_r, i_p) as (s, d, invert):
+        with ip.shared_pair(n_k, n, 2, i_r, i_p, dlm_kernel._invert_pair) as (s, d, invert):
             _filled(s, d)
             d[1, 3, 5] = np.nan  # k index 1 is the helper's
             invert(None)
@@ -105,7 +105,7 @@ def test_a_helper_that_cannot_start_leaves_its_pairs_here(caplog):
     n, n_k = 40, 4
     i_r, i_p = np.arange(n), np.zeros(0, dtype=np.intp)
     before = _ours()
-    with ip.shared_pair(n_k, n, 2, i_r, i_p) as (s, d, invert):
+    with ip.shared_pair(n_k, n, 2, i_r, i_p, dlm_kernel._invert_pair) as (s, d, invert):
         _filled(s, d, seed=5)
         s0, d0 = s.copy(), d.copy()
         for h in invert.helpers:
@@ -144,7 +144,7 @@ def test_helpers_are_gone_after_an_interrupt():
     i_r, i_p = np.arange(n), np.zeros(0, dtype=np.intp)
     before = _ours()
     with pytest.raises(KeyboardInterrupt):
-        with ip.shared_pair(n_k, n, 3, i_r, i_p) as (_s, _d, invert):
+        with ip.shared_pair(n_k, n, 3, i_r, i_p, dlm_kernel._invert_pair) as (_s, _d, invert):
             helpers = list(invert.helpers)
             raise KeyboardInterrupt
     assert all(h._proc.poll() is not None for h in helpers)
@@ -154,7 +154,7 @@ def test_helpers_are_gone_after_an_interrupt():
 def test_shared_inversions_equal_the_serial_ones():
     n, n_k = 50, 5
     i_r, i_p = np.arange(0, n - 6), np.arange(n - 6, n)  # plane boxes at the end
-    with ip.shared_pair(n_k, n, 2, i_r, i_p) as (s, d, invert):
+    with ip.shared_pair(n_k, n, 2, i_r, i_p, dlm_kernel._invert_pair) as (s, d, invert):
         _filled(s, d, seed=3)
         s0, d0 = s.copy(), d.copy()
         invert(None)

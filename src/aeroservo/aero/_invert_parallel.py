@@ -6,8 +6,8 @@ most of the cost of a fine mesh's AICs: 17.6 of the 29.7 s of the built-in UAV's
 at 16 k, on one core. The BLAS stays on one thread for the same bits every time, and LAPACK
 holds the GIL, so Python threads do not help; processes do. The normalwash matrices are
 written by the kernel into a file in ``/dev/shm`` mapped by this process and by ``workers - 1``
-helper processes (a fresh interpreter running :func:`_main`: no re-import of the caller's
-``__main__`` as with multiprocessing's spawn). Each process inverts
+helper processes (a fresh interpreter running :func:`aeroservo.aero._invert_helper.main`: no
+re-import of the caller's ``__main__`` as with multiprocessing's spawn). Each process inverts
 its own frequencies in place, with the same function (:func:`~aeroservo.aero.dlm_kernel
 ._invert_pair`) on the same single-threaded BLAS: the result is bit for bit the serial one.
 Measured on the 2-core machine, quiet: four 1,392-row inversions took 3.28 s in one process,
@@ -33,7 +33,6 @@ import logging
 import mmap
 import os
 import select
-import signal
 import subprocess
 import sys
 import tempfile
@@ -117,10 +116,13 @@ def inversion_processes(n_k: int, n: int, workers: int | None = None) -> int:
 
 @contextlib.contextmanager
 def shared_pair(n_k: int, n: int, processes: int, i_r: np.ndarray, i_p: np.ndarray,
+                invert_pair: Callable[..., None],
                 ) -> Iterator[tuple[np.ndarray, np.ndarray, Callable]]:
     """Two (n_k, n, n) complex arrays in shared memory, helpers started on them, and the
     function ``invert(progress)`` that inverts every pair in place (this process and the
-    helpers, frequencies dealt round-robin: this process takes 0, p, 2p, ...). The arrays
+    helpers, frequencies dealt round-robin: this process takes 0, p, 2p, ...).
+    ``invert_pair(s[i], d[i], i_r, i_p)`` is the inversion of one pair in this process
+    (:func:`aeroservo.aero.dlm_kernel._invert_pair`, which the helpers run too). The arrays
     stay valid after the block (they keep their mapping); the helpers are gone."""
     nbytes = 2 * n_k * n * n * 16
     fd, path = tempfile.mkstemp(prefix="aeroservo-aic-", dir=SHM_DIR)
@@ -140,7 +142,6 @@ def shared_pair(n_k: int, n: int, processes: int, i_r: np.ndarray, i_p: np.ndarr
 
         def invert(progress: Callable[[int, int], None] | None) -> None:
             from aeroservo._blas import single_thread_blas
-            from aeroservo.aero.dlm_kernel import _invert_pair
 
             for h in list(helpers):
                 try:
@@ -158,7 +159,7 @@ def shared_pair(n_k: int, n: int, processes: int, i_r: np.ndarray, i_p: np.ndarr
             done = 0
             with single_thread_blas():
                 for i in mine:
-                    _invert_pair(s[i], d[i], i_r, i_p)
+                    invert_pair(s[i], d[i], i_r, i_p)
                     done += 1 + sum(h.poll() for h in helpers)
                     if progress is not None:
                         progress(done, n_k)
@@ -192,7 +193,7 @@ class _Helper:
         bootstrap = (
             f"import os, sys; r = {str(_PACKAGE_ROOT)!r}; "
             "sys.path[:0] = [] if any(os.path.realpath(p or '.') == r for p in sys.path) "
-            "else [r]; from aeroservo.aero._invert_parallel import _main; sys.exit(_main())")
+            "else [r]; from aeroservo.aero._invert_helper import main; sys.exit(main())")
         self._proc = subprocess.Popen(
             [sys.executable, "-c", bootstrap],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._err,
@@ -278,40 +279,3 @@ class _Helper:
                 with contextlib.suppress(OSError):
                     f.close()
         self._err.close()
-
-
-def _main() -> int:
-    """The helper: map the file, say ``ready``, wait for ``go``, invert its pairs."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
-    header = json.loads(sys.stdin.readline())
-    n_k, n = int(header["n_k"]), int(header["n"])
-    nbytes = 2 * n_k * n * n * 16
-    with open(header["path"], "r+b") as fh:
-        mm = mmap.mmap(fh.fileno(), nbytes)
-    s = np.ndarray((n_k, n, n), dtype=np.complex128, buffer=mm, offset=0)
-    d = np.ndarray((n_k, n, n), dtype=np.complex128, buffer=mm, offset=nbytes // 2)
-    i_r = np.asarray(header["i_r"], dtype=np.intp)
-    i_p = np.asarray(header["i_p"], dtype=np.intp)
-    from aeroservo._blas import single_thread_blas
-    from aeroservo.aero.dlm_kernel import _invert_pair
-
-    out = sys.stdout
-    out.write("ready\n")
-    out.flush()
-    if sys.stdin.readline().strip() != "go":
-        return 0
-    try:
-        with single_thread_blas():
-            for i in header["indices"]:
-                _invert_pair(s[i], d[i], i_r, i_p)
-                out.write(f"done {i}\n")
-                out.flush()
-    except Exception as exc:  # reported by the parent
-        message = " ".join(str(exc).split())
-        out.write(f"error {type(exc).__name__} {message}\n")
-        out.flush()
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(_main())

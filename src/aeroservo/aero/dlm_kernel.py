@@ -453,7 +453,7 @@ def half_model_qjj(grid: BoxGrid, mach: float, k_dimensional: ArrayLike,
         _invert_all(s, d, i_r, i_p, progress)
         return s, d
     # the helpers start first, so that their start overlaps the kernel pass
-    with shared_pair(k.size, grid.n, processes, i_r, i_p) as (s, d, invert):
+    with shared_pair(k.size, grid.n, processes, i_r, i_p, _invert_pair) as (s, d, invert):
         half_model_normalwash(grid, mach, k, method, out=(s, d))
         invert(progress)
     return s, d
