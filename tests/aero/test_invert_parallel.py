@@ -162,3 +162,19 @@ def test_shared_inversions_equal_the_serial_ones():
         dlm_kernel._invert_pair(s0[i], d0[i], i_r, i_p)
     np.testing.assert_array_equal(s, s0)
     np.testing.assert_array_equal(d, d0)
+
+
+def test_no_interpreter_for_the_helpers_leaves_the_work_here(monkeypatch, caplog):
+    """Helpers that end at once (here /bin/false in place of the interpreter), whether or not
+    their header could be written: every pair is inverted in this process, the same bits."""
+    if not os.path.exists("/bin/false"):
+        pytest.skip("no /bin/false")
+    monkeypatch.setattr(ip.sys, "executable", "/bin/false")
+    grid = _t_tail_grid()
+    kd = np.asarray(reduced_to_dimensional(K_REDUCED, LENGTH))
+    ref = dlm_kernel.half_model_qjj(grid, 0.5, kd, "quartic", workers=1)
+    with caplog.at_level("WARNING", logger=ip.__name__):
+        q = dlm_kernel.half_model_qjj(grid, 0.5, kd, "quartic", workers=3)
+    assert caplog.text.count("ended unexpectedly (exit code 1)") == 2
+    for a, b in zip(q, ref, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -199,10 +199,10 @@ class _Helper:
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._err,
             env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
                  "MKL_NUM_THREADS": "1"})
+        self._buf = b""
         header = {"path": path, "n_k": n_k, "n": n, "indices": self.indices,
                   "i_r": [int(i) for i in i_r], "i_p": [int(i) for i in i_p]}
         self._send(json.dumps(header))
-        self._buf = b""
 
     @property
     def finished(self) -> bool:
@@ -213,8 +213,8 @@ class _Helper:
             assert self._proc.stdin is not None
             self._proc.stdin.write(line.encode() + b"\n")
             self._proc.stdin.flush()
-        except (BrokenPipeError, OSError):
-            self._died()
+        except OSError:  # it has ended: its output's end (read next) says so
+            pass
 
     def _line(self, timeout: float | None) -> str | None:
         """The next line from the helper (None: none within ``timeout`` s)."""
