@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from aeroservo.errors import ModelError
@@ -81,7 +81,9 @@ def _check(law, a: float, b: float) -> None:
     for name in ("mean_da", "mean_db", "first_da", "first_db"):
         assert abs(float(getattr(df, name)) - ref[name]) <= TOL * k, (name, a, b)
     assert abs(ref["cosine"]) <= TOL * sc           # memoryless: no quadrature component
-    if a > 0.0:
+    # gain = first / a, checked where a is a normal float: at a subnormal amplitude (a =
+    # 5e-324, hypothesis's find) first = 1.5 a rounds to 2 a, and first / a means nothing
+    if a >= np.finfo(float).tiny:
         assert float(df.gain) == pytest.approx(float(df.first) / a, rel=1e-12, abs=1e-12 * k)
         assert float(df.gain_da) == pytest.approx((float(df.first_da) - float(df.gain)) / a,
                                                   rel=1e-9, abs=1e-9 * k / a)
@@ -195,6 +197,7 @@ def pwl_laws(draw, dyadic: bool = False):
 
 @settings(max_examples=60, deadline=None)
 @given(law=pwl_laws(), a=st.floats(0.0, 4.0), b=st.floats(-5.0, 5.0))
+@example(law=PiecewiseLinear("y", "u", (), (1.5,), (0.0,)), a=5e-324, b=0.0)
 def test_random_laws_against_fourier_integrals(law, a, b):
     # a bias on a breakpoint with an amplitude below its resolution (b + a sin t == b in
     # floating point, e.g. a = 4e-262): the reference quadrature cannot see the kink (it
